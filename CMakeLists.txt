@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.18)
+project(matchloc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MATCHLOC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MATCHLOC_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+set(MATCHLOC_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
+# Tests and benchmarks read real data from here and skip when it is absent.
+set(MATCHLOC_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "The shared data folder")
+
+include(cmake/Warnings.cmake)
+include(cmake/Sanitizers.cmake)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d video)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(src)
+
+if(MATCHLOC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(MATCHLOC_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,3 @@
+matchloc_library(matchloc_core
+  SOURCES pose.cc camera.cc trajectory.cc
+  DEPS Eigen3::Eigen)
