@@ -1,2 +1,3 @@
-add_library(matchloc_io INTERFACE)  # placeholder until the layer lands
-target_link_libraries(matchloc_io INTERFACE matchloc_core)
+matchloc_library(matchloc_io
+  SOURCES trajectory_io.cc sequence.cc camera_json.cc image.cc
+  DEPS matchloc_core opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)

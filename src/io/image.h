@@ -1,0 +1,12 @@
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace matchloc::io {
+
+// Decodes an image as 8-bit grayscale. Throws InputError naming the file when it is missing,
+// empty, corrupt or not an image.
+cv::Mat load_gray(const std::string& path);
+
+}  // namespace matchloc::io
