@@ -1,2 +1,3 @@
-add_library(matchloc_pipeline INTERFACE)  # placeholder until the layer lands
-target_link_libraries(matchloc_pipeline INTERFACE matchloc_core)
+matchloc_library(matchloc_pipeline
+  SOURCES static_mask.cc odometry.cc
+  DEPS matchloc_io matchloc_matching matchloc_pose opencv_imgproc)
