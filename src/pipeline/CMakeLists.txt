@@ -1,3 +1,8 @@
+# Static-region detection stands alone so that it can be tested and reused without the frame loop.
+matchloc_library(matchloc_static_mask
+  SOURCES static_mask.cc
+  DEPS matchloc_core opencv_core opencv_imgproc)
+
 matchloc_library(matchloc_pipeline
-  SOURCES static_mask.cc odometry.cc
-  DEPS matchloc_io matchloc_matching matchloc_pose opencv_imgproc)
+  SOURCES odometry.cc progress.cc run_output.cc
+  DEPS matchloc_static_mask matchloc_io matchloc_matching matchloc_pose matchloc_eval)
