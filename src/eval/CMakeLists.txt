@@ -1,2 +1,3 @@
-add_library(matchloc_eval INTERFACE)  # placeholder until the layer lands
-target_link_libraries(matchloc_eval INTERFACE matchloc_core)
+matchloc_library(matchloc_eval
+  SOURCES statistics.cc alignment.cc metrics.cc association.cc report.cc plot.cc
+  DEPS matchloc_io opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json)
