@@ -272,7 +272,7 @@ void write_aisg(std::ostream& out, const std::vector<Trajectory>& trajectories,
   for (const Trajectory& trajectory : trajectories) {
     const std::string id = trajectory.id.empty() ? "0" : trajectory.id;
     for (std::size_t i = 0; i < trajectory.size(); ++i) {
-      const std::string name = trajectory.names.empty() ? "" : trajectory.names.at(i);
+      const std::string name = trajectory.names.empty() ? "" : trajectory.names[i];
       if (name.find_first_of(",\"\n") != std::string::npos ||
           id.find_first_of(",\"\n") != std::string::npos) {
         throw InputError(path, "cannot write '" + name + "' of trajectory '" + id +
@@ -335,6 +335,14 @@ void write_trajectories(const std::string& path, const std::vector<Trajectory>& 
     throw InputError(path, to_string(format) + " holds one trajectory, got " +
                                std::to_string(trajectories.size()) +
                                " (write one file each or use aisg)");
+  }
+  for (const Trajectory& trajectory : trajectories) {
+    const bool stamps_ok =
+        format == TrajectoryFormat::kitti || trajectory.stamps.size() == trajectory.size();
+    if (!stamps_ok || (!trajectory.names.empty() && trajectory.names.size() != trajectory.size())) {
+      throw std::invalid_argument("write_trajectories: trajectory '" + trajectory.id +
+                                  "' has not one timestamp (and name, if any) per pose");
+    }
   }
   std::ostringstream text;
   if (format == TrajectoryFormat::tum) write_tum(text, trajectories.front());

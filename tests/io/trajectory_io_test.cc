@@ -274,6 +274,11 @@ TEST(TrajectoryIoBadInput, Writers) {
   Trajectory named = trajectory;
   named.names = {"a.jpg", "b,c.jpg", "d.jpg"};
   EXPECT_THROW(write_trajectories(path, {named}, TrajectoryFormat::aisg), InputError);
+  Trajectory unstamped = trajectory;
+  unstamped.stamps.pop_back();
+  EXPECT_THROW(write_trajectories(path, {unstamped}, TrajectoryFormat::tum), std::invalid_argument);
+  write_trajectories(path, {unstamped}, TrajectoryFormat::kitti);  // KITTI has no stamps
+  EXPECT_EQ(read_trajectories(path).at(0).size(), 3u);
 }
 
 TEST(TrajectoryIo, RealTumGroundTruthRepeatsOneStamp) {
