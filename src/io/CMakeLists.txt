@@ -1,3 +1,3 @@
 matchloc_library(matchloc_io
-  SOURCES trajectory_io.cc sequence.cc camera_json.cc image.cc
+  SOURCES text.cc trajectory_io.cc sequence.cc camera_json.cc image.cc
   DEPS matchloc_core opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)

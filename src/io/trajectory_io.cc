@@ -1,15 +1,14 @@
 #include "io/trajectory_io.h"
 
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <stdexcept>
-#include <string_view>
 
 #include "core/error.h"
+#include "io/text.h"
 
 namespace matchloc::io {
 namespace {
@@ -23,77 +22,14 @@ const std::array<const char*, 9> kAisgColumns = {"Filename", "TrajectoryId", "Ti
 
 std::string line_prefix(std::size_t line) { return "line " + std::to_string(line) + ": "; }
 
-// The lines of a file that hold data: blank lines and `#` comments are left out.
-struct ContentLine {
-  std::size_t number;  // 1-based line number in the file
-  std::string text;
-};
-
-std::vector<ContentLine> read_content_lines(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open the file");
-  std::vector<ContentLine> lines;
-  std::string text;
-  for (std::size_t number = 1; std::getline(in, text); ++number) {
-    if (!text.empty() && text.back() == '\r') text.pop_back();
-    if (number == 1 && text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // UTF-8 BOM
-    const std::size_t first = text.find_first_not_of(" \t");
-    if (first == std::string::npos || text[first] == '#') continue;
-    lines.push_back({number, text});
-  }
+std::vector<TextLine> read_pose_lines(const std::string& path) {
+  std::vector<TextLine> lines = read_content_lines(path);
   if (lines.empty()) throw InputError(path, "the file holds no poses");
   return lines;
 }
 
-std::vector<std::string_view> split_whitespace(std::string_view text) {
-  std::vector<std::string_view> tokens;
-  std::size_t pos = 0;
-  while ((pos = text.find_first_not_of(" \t", pos)) != std::string_view::npos) {
-    const std::size_t end = std::min(text.find_first_of(" \t", pos), text.size());
-    tokens.push_back(text.substr(pos, end - pos));
-    pos = end;
-  }
-  return tokens;
-}
-
-std::string_view trim(std::string_view text) {
-  const std::size_t first = text.find_first_not_of(" \t");
-  if (first == std::string_view::npos) return {};
-  return text.substr(first, text.find_last_not_of(" \t") - first + 1);
-}
-
-std::vector<std::string_view> split_csv(std::string_view text) {
-  std::vector<std::string_view> fields;
-  std::size_t start = 0;
-  for (std::size_t comma; (comma = text.find(',', start)) != std::string_view::npos;
-       start = comma + 1) {
-    fields.push_back(trim(text.substr(start, comma - start)));
-  }
-  fields.push_back(trim(text.substr(start)));
-  return fields;
-}
-
-double parse_number(std::string_view token, const std::string& path, std::size_t line) {
-  // from_chars is locale-independent but rejects the '+' that some writers put first.
-  const std::string_view digits = (!token.empty() && token[0] == '+') ? token.substr(1) : token;
-  double value = 0;
-  const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
-  if (error == std::errc::result_out_of_range) {
-    throw InputError(
-        path, line_prefix(line) + "'" + std::string(token) + "' is out of the range of a double");
-  }
-  if (error != std::errc() || end != digits.data() + digits.size() || digits.empty()) {
-    throw InputError(path, line_prefix(line) + "'" + std::string(token) + "' is not a number");
-  }
-  if (!std::isfinite(value)) {
-    throw InputError(path,
-                     line_prefix(line) + "'" + std::string(token) + "' is not a finite number");
-  }
-  return value;
-}
-
 template <std::size_t N>
-std::array<double, N> parse_numbers(const ContentLine& line, const std::string& path,
+std::array<double, N> parse_numbers(const TextLine& line, const std::string& path,
                                     const char* layout) {
   const std::vector<std::string_view> tokens = split_whitespace(line.text);
   if (tokens.size() != N) {
@@ -101,7 +37,8 @@ std::array<double, N> parse_numbers(const ContentLine& line, const std::string& 
                                " numbers (" + layout + "), found " + std::to_string(tokens.size()));
   }
   std::array<double, N> values{};
-  for (std::size_t i = 0; i < N; ++i) values[i] = parse_number(tokens[i], path, line.number);
+  for (std::size_t i = 0; i < N; ++i)
+    values[i] = parse_number(tokens[i], path, line_prefix(line.number));
   return values;
 }
 
@@ -134,10 +71,9 @@ void check_stamp_order(const TrajectoryLines& read, const std::string& path, Sta
   }
 }
 
-Trajectory read_tum(const std::vector<ContentLine>& lines, const std::string& path,
-                    StampOrder order) {
+Trajectory read_tum(const std::vector<TextLine>& lines, const std::string& path, StampOrder order) {
   TrajectoryLines read;
-  for (const ContentLine& line : lines) {
+  for (const TextLine& line : lines) {
     const auto v = parse_numbers<8>(line, path, "TUM: timestamp tx ty tz qx qy qz qw");
     const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
     if (!(q.norm() > 1e-12)) {
@@ -149,9 +85,9 @@ Trajectory read_tum(const std::vector<ContentLine>& lines, const std::string& pa
   return read.trajectory;
 }
 
-Trajectory read_kitti(const std::vector<ContentLine>& lines, const std::string& path) {
+Trajectory read_kitti(const std::vector<TextLine>& lines, const std::string& path) {
   TrajectoryLines read;
-  for (const ContentLine& line : lines) {
+  for (const TextLine& line : lines) {
     const auto v = parse_numbers<12>(line, path, "KITTI: 3x4 matrix, row-major");
     Pose pose;
     for (int row = 0; row < 3; ++row) {
@@ -169,9 +105,9 @@ std::string aisg_header() {
   return header;
 }
 
-std::vector<Trajectory> read_aisg(const std::vector<ContentLine>& lines, const std::string& path,
+std::vector<Trajectory> read_aisg(const std::vector<TextLine>& lines, const std::string& path,
                                   StampOrder order) {
-  const std::vector<std::string_view> header = split_csv(lines.front().text);
+  const std::vector<std::string_view> header = split(lines.front().text, ',');
   std::array<std::size_t, kAisgColumns.size()> column_of{};
   for (std::size_t c = 0; c < kAisgColumns.size(); ++c) {
     std::size_t found = 0;
@@ -185,15 +121,17 @@ std::vector<Trajectory> read_aisg(const std::vector<ContentLine>& lines, const s
   std::vector<TrajectoryLines> trajectories;
   std::map<std::string, std::size_t, std::less<>> index_of_id;
   for (std::size_t i = 1; i < lines.size(); ++i) {
-    const ContentLine& line = lines[i];
-    const std::vector<std::string_view> fields = split_csv(line.text);
+    const TextLine& line = lines[i];
+    const std::vector<std::string_view> fields = split(line.text, ',');
     if (fields.size() != header.size()) {
       throw InputError(path,
                        line_prefix(line.number) + "expected " + std::to_string(header.size()) +
                            " comma-separated columns, found " + std::to_string(fields.size()));
     }
     const auto field = [&](std::size_t c) { return fields[column_of[c]]; };
-    const auto number = [&](std::size_t c) { return parse_number(field(c), path, line.number); };
+    const auto number = [&](std::size_t c) {
+      return parse_number(field(c), path, line_prefix(line.number));
+    };
     const std::string_view id = field(1);
     if (id.empty()) throw InputError(path, line_prefix(line.number) + "the TrajectoryId is empty");
     auto [it, inserted] = index_of_id.try_emplace(std::string(id), trajectories.size());
@@ -216,8 +154,8 @@ std::vector<Trajectory> read_aisg(const std::vector<ContentLine>& lines, const s
   return result;
 }
 
-TrajectoryFormat detect_format(const std::vector<ContentLine>& lines, const std::string& path) {
-  const ContentLine& first = lines.front();
+TrajectoryFormat detect_format(const std::vector<TextLine>& lines, const std::string& path) {
+  const TextLine& first = lines.front();
   if (first.text.find(',') != std::string::npos) return TrajectoryFormat::aisg;
   const std::size_t columns = split_whitespace(first.text).size();
   if (columns == 12) return TrajectoryFormat::kitti;
@@ -225,13 +163,6 @@ TrajectoryFormat detect_format(const std::vector<ContentLine>& lines, const std:
   throw InputError(path, line_prefix(first.number) + "cannot tell the format from " +
                              std::to_string(columns) +
                              " columns (TUM has 8, KITTI 12, the challenge CSV a header)");
-}
-
-// Shortest decimal form that reads back to the same double.
-std::string format_number(double value) {
-  std::array<char, 32> buffer{};
-  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-  return std::string(buffer.data(), result.ptr);
 }
 
 std::string join_numbers(std::initializer_list<double> values, const char* separator) {
@@ -314,12 +245,12 @@ std::string to_string(TrajectoryFormat format) {
 }
 
 TrajectoryFormat detect_trajectory_format(const std::string& path) {
-  return detect_format(read_content_lines(path), path);
+  return detect_format(read_pose_lines(path), path);
 }
 
 std::vector<Trajectory> read_trajectories(const std::string& path, TrajectoryFormat format,
                                           StampOrder order) {
-  const std::vector<ContentLine> lines = read_content_lines(path);
+  const std::vector<TextLine> lines = read_pose_lines(path);
   if (format == TrajectoryFormat::automatic) format = detect_format(lines, path);
   if (format == TrajectoryFormat::tum) return {read_tum(lines, path, order)};
   if (format == TrajectoryFormat::kitti) return {read_kitti(lines, path)};
