@@ -5,16 +5,15 @@
 
 #include <algorithm>
 #include <cctype>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
 
 #include "core/error.h"
 #include "io/image.h"
+#include "io/text.h"
 #include "io/trajectory_io.h"
 
 namespace matchloc::io {
@@ -27,45 +26,12 @@ constexpr double kFolderStampTolerance = 1e-6;  // s, frames.csv against groundt
 // across, and a frame farther than this from every pose has no ground truth.
 constexpr double kTumMaxPoseGap = 0.1;
 
-std::string at_line(const fs::path& file, std::size_t line) {
-  return file.string() + ":" + std::to_string(line);
-}
-
-std::string trim(const std::string& text) {
-  const auto first = text.find_first_not_of(" \t\r");
-  if (first == std::string::npos) return "";
-  return text.substr(first, text.find_last_not_of(" \t\r") - first + 1);
-}
-
-std::string lower(std::string text) {
-  std::transform(text.begin(), text.end(), text.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return text;
-}
-
-// A finite number filling all of `text` (locale-independent); `what` names it in errors.
-double parse_number(const std::string& text, const std::string& where, const std::string& what) {
-  double value = 0;
-  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (text.empty() || error != std::errc() || end != text.data() + text.size()) {
-    throw InputError(where, what + " '" + text + "' is not a number");
-  }
-  if (!std::isfinite(value)) throw InputError(where, what + " is " + text);
-  return value;
-}
-
-std::string format_number(double value) {
-  char text[64];
-  const auto result = std::to_chars(text, text + sizeof text, value);  // shortest round trip
-  return std::string(text, result.ptr);
-}
-
 // Parses the timestamp of frame `name` and checks that it comes after `previous`, which it then
 // becomes. Timestamps must increase strictly: the pipeline divides by the interval between frames.
-double next_stamp(const std::string& text, const std::string& where, const std::string& name,
+double next_stamp(std::string_view text, const std::string& where, const std::string& name,
                   std::optional<double>& previous) {
   if (text.empty()) throw InputError(where, "frame '" + name + "' has no timestamp");
-  const double stamp = parse_number(text, where, "timestamp");
+  const double stamp = parse_number(text, where, "timestamp ");
   if (previous && stamp == *previous) {
     throw InputError(where, "duplicate timestamp " + format_number(stamp));
   }
@@ -79,75 +45,6 @@ double next_stamp(const std::string& text, const std::string& where, const std::
 
 void require_file(const fs::path& file, const std::string& purpose) {
   if (!fs::is_regular_file(file)) throw InputError(file.string(), "missing (" + purpose + ")");
-}
-
-struct Line {
-  std::size_t number;  // 1-based, for messages
-  std::string text;    // trimmed
-};
-
-// The non-blank lines of a text file that are not '#' comments.
-std::vector<Line> read_lines(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file.string(), "cannot open");
-  std::vector<Line> lines;
-  std::string text;
-  for (std::size_t number = 1; std::getline(in, text); ++number) {
-    text = trim(text);
-    if (!text.empty() && text[0] != '#') lines.push_back({number, text});
-  }
-  return lines;
-}
-
-std::vector<std::string> split(const std::string& text, char separator) {
-  std::vector<std::string> fields;
-  std::istringstream in(text);
-  std::string field;
-  while (std::getline(in, field, separator)) fields.push_back(trim(field));
-  if (!text.empty() && text.back() == separator) fields.emplace_back();
-  return fields;
-}
-
-std::vector<std::string> split_whitespace(const std::string& text) {
-  std::vector<std::string> fields;
-  std::istringstream in(text);
-  for (std::string field; in >> field;) fields.push_back(field);
-  return fields;
-}
-
-// A CSV file whose first line names the columns (matched case-insensitively).
-struct Csv {
-  fs::path file;
-  std::vector<std::string> columns;
-  std::vector<Line> rows;
-  std::vector<std::vector<std::string>> fields;  // per row, one per column
-
-  std::optional<std::size_t> column(const std::string& name) const {
-    for (std::size_t i = 0; i < columns.size(); ++i) {
-      if (lower(columns[i]) == lower(name)) return i;
-    }
-    return std::nullopt;
-  }
-  std::size_t require_column(const std::string& name) const {
-    if (auto index = column(name)) return *index;
-    throw InputError(file.string(), "the header has no '" + name + "' column");
-  }
-};
-
-Csv read_csv(const fs::path& file) {
-  Csv csv{file, {}, read_lines(file), {}};
-  if (csv.rows.empty()) throw InputError(file.string(), "empty file (expected a header line)");
-  csv.columns = split(csv.rows.front().text, ',');
-  csv.rows.erase(csv.rows.begin());
-  for (const Line& row : csv.rows) {
-    csv.fields.push_back(split(row.text, ','));
-    if (csv.fields.back().size() != csv.columns.size()) {
-      throw InputError(at_line(file, row.number), "expected " + std::to_string(csv.columns.size()) +
-                                                      " fields, found " +
-                                                      std::to_string(csv.fields.back().size()));
-    }
-  }
-  return csv;
 }
 
 // --- shared steps ----------------------------------------------------------------------------
@@ -223,14 +120,14 @@ std::vector<Pose> poses_at_stamps(const Trajectory& truth, const std::vector<Fra
 std::vector<Sequence> read_folder(const fs::path& dir, const ReadOptions& options) {
   const fs::path list = dir / "frames.csv";
   require_file(list, "a generic folder lists its images in frames.csv, header filename,timestamp");
-  const Csv csv = read_csv(list);
+  const Csv csv = read_csv(list.string());
   const std::size_t name_column = csv.require_column("filename");
   const std::size_t stamp_column = csv.require_column("timestamp");
 
   Sequence sequence = new_sequence(list, dir.filename().string());
   std::optional<double> previous;
   for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-    const std::string where = at_line(list, csv.rows[r].number);
+    const std::string where = at_line(list.string(), csv.rows[r].number);
     const std::string& name = csv.fields[r][name_column];
     if (name.empty()) throw InputError(where, "row without a filename");
     const double stamp = next_stamp(csv.fields[r][stamp_column], where, name, previous);
@@ -282,14 +179,14 @@ fs::path kitti_sequence_dir(const fs::path& path) {
 }
 
 Camera read_kitti_calib(const fs::path& file) {
-  for (const Line& line : read_lines(file)) {
+  for (const TextLine& line : read_content_lines(file.string())) {
     const auto fields = split_whitespace(line.text);
     if (fields.empty() || fields.front() != "P0:") continue;
-    const std::string where = at_line(file, line.number);
+    const std::string where = at_line(file.string(), line.number);
     if (fields.size() != 13) throw InputError(where, "P0 needs 12 numbers (a 3x4 matrix)");
     std::vector<double> P;
     for (std::size_t i = 1; i < fields.size(); ++i) {
-      P.push_back(parse_number(fields[i], where, "P0"));
+      P.push_back(parse_number(fields[i], where, "P0 "));
     }
     Camera camera;
     camera.fx = P[0];
@@ -304,9 +201,9 @@ Camera read_kitti_calib(const fs::path& file) {
 std::vector<double> read_kitti_times(const fs::path& file) {
   std::vector<double> stamps;
   std::optional<double> previous;
-  for (const Line& line : read_lines(file)) {
+  for (const TextLine& line : read_content_lines(file.string())) {
     const std::string name = "frame " + std::to_string(stamps.size());
-    stamps.push_back(next_stamp(line.text, at_line(file, line.number), name, previous));
+    stamps.push_back(next_stamp(line.text, at_line(file.string(), line.number), name, previous));
   }
   if (stamps.empty()) throw InputError(file.string(), "holds no timestamps");
   return stamps;
@@ -400,12 +297,13 @@ std::vector<Sequence> read_tum(const fs::path& dir, const ReadOptions& options) 
   require_file(list, "a TUM RGB-D folder lists its images in rgb.txt");
   Sequence sequence = new_sequence(list, dir.filename().string());
   std::optional<double> previous;
-  for (const Line& line : read_lines(list)) {
-    const std::string where = at_line(list, line.number);
+  for (const TextLine& line : read_content_lines(list.string())) {
+    const std::string where = at_line(list.string(), line.number);
     const auto fields = split_whitespace(line.text);
     if (fields.size() != 2) throw InputError(where, "expected 'timestamp filename'");
-    const double stamp = next_stamp(fields[0], where, fields[1], previous);
-    sequence.frames.push_back({stamp, (dir / fields[1]).string(), fields[1]});
+    const std::string name(fields[1]);
+    const double stamp = next_stamp(fields[0], where, name, previous);
+    sequence.frames.push_back({stamp, (dir / name).string(), name});
   }
   keep_selected(sequence, options);
 
@@ -471,7 +369,7 @@ void attach_aisg_truth(std::vector<Sequence>& sequences, const fs::path& file) {
 
 std::vector<Sequence> read_aisg(const fs::path& file, const ReadOptions& options) {
   require_file(file, "the challenge CSV");
-  const Csv csv = read_csv(file);
+  const Csv csv = read_csv(file.string());
   const std::size_t name_column = csv.require_column("Filename");
   const std::size_t id_column = csv.require_column("TrajectoryId");
   const std::size_t stamp_column = csv.require_column("Timestamp");
@@ -482,7 +380,7 @@ std::vector<Sequence> read_aisg(const fs::path& file, const ReadOptions& options
   std::map<std::string, std::size_t> index_of_id;
   std::map<std::string, std::optional<double>> previous_of_id;
   for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-    const std::string where = at_line(file, csv.rows[r].number);
+    const std::string where = at_line(file.string(), csv.rows[r].number);
     const std::string& name = csv.fields[r][name_column];
     const std::string& id = csv.fields[r][id_column];
     if (name.empty() || id.empty()) {

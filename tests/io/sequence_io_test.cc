@@ -298,7 +298,8 @@ TEST_F(FolderBadInput, FramesCsvProblemsNameTheFileAndLine) {
        {"filename,timestamp\nf0.png,1.0\nf1.png,\n",
         "frames.csv:3: frame 'f1.png' has no timestamp"},
        {"filename,timestamp\nf0.png,1.0\nf1.png\n", "frames.csv:3: expected 2 fields, found 1"},
-       {"filename,timestamp\nf0.png,1.0\nf1.png,nan\n", "frames.csv:3: timestamp is nan"},
+       {"filename,timestamp\nf0.png,1.0\nf1.png,nan\n",
+        "frames.csv:3: timestamp 'nan' is not a finite number"},
        {"filename,timestamp\nf0.png,1.0\nf1.png,1.5s\n",
         "frames.csv:3: timestamp '1.5s' is not a number"},
        {"filename,timestamp\n,1.0\n", "frames.csv:2: row without a filename"},
@@ -314,6 +315,16 @@ TEST_F(FolderBadInput, ImagesMissingFromFramesCsvAreIgnored) {
   const Sequence sequence = read_one(dir_);
   ASSERT_EQ(sequence.frames.size(), 1u);
   EXPECT_EQ(sequence.frames[0].name, "f1.png");
+}
+
+TEST_F(FolderBadInput, FramesCsvSavedBySpreadsheetsWithByteOrderMarkAndCrlf) {
+  write_text(dir_ / "frames.csv",
+             "\xEF\xBB\xBF"
+             "filename,timestamp\r\nf0.png,1.0\r\nf1.png,+2.5\r\n");
+  const Sequence sequence = read_one(dir_);
+  ASSERT_EQ(sequence.frames.size(), 2u);
+  EXPECT_EQ(sequence.frames[1].name, "f1.png");
+  EXPECT_EQ(sequence.frames[1].timestamp, 2.5);
 }
 
 TEST_F(FolderBadInput, CorruptOrEmptyFirstImage) {
@@ -428,7 +439,7 @@ TEST(KittiFormat, RejectsInconsistentFiles) {
   expect_errors(dir / "times.txt",
                 {{"0\n0.2\n0.1\n0.3\n", "times.txt:3: timestamp 0.1 is before"},
                  {"0\n0.1\n\n0.1\n0.3\n", "times.txt:4: duplicate timestamp 0.1"},
-                 {"0\n0.1\ninf\n0.3\n", "times.txt:3: timestamp is inf"},
+                 {"0\n0.1\ninf\n0.3\n", "times.txt:3: timestamp 'inf' is not a finite number"},
                  {"\n", "times.txt: holds no timestamps"}},
                 read_root);
   write_text(dir / "times.txt", "0\n0.1\n0.2\n0.3\n");
