@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "core/error.h"
 #include "io/text.h"
@@ -15,6 +16,13 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegPerRad = 180.0 / kPi;
+
+constexpr std::array<std::pair<TrajectoryFormat, const char*>, 4> kFormatNames = {{
+    {TrajectoryFormat::automatic, "auto"},
+    {TrajectoryFormat::tum, "tum"},
+    {TrajectoryFormat::kitti, "kitti"},
+    {TrajectoryFormat::aisg, "aisg"},
+}};
 
 const std::array<const char*, 9> kAisgColumns = {"Filename", "TrajectoryId", "Timestamp",
                                                  "Easting",  "Northing",     "Height",
@@ -223,23 +231,15 @@ void write_aisg(std::ostream& out, const std::vector<Trajectory>& trajectories,
 }  // namespace
 
 TrajectoryFormat parse_trajectory_format(const std::string& name) {
-  if (name == "auto") return TrajectoryFormat::automatic;
-  if (name == "tum") return TrajectoryFormat::tum;
-  if (name == "kitti") return TrajectoryFormat::kitti;
-  if (name == "aisg") return TrajectoryFormat::aisg;
+  for (const auto& [format, format_name] : kFormatNames) {
+    if (name == format_name) return format;
+  }
   throw InputError("", "unknown trajectory format '" + name + "' (known: auto, tum, kitti, aisg)");
 }
 
 std::string to_string(TrajectoryFormat format) {
-  switch (format) {
-    case TrajectoryFormat::automatic:
-      return "auto";
-    case TrajectoryFormat::tum:
-      return "tum";
-    case TrajectoryFormat::kitti:
-      return "kitti";
-    case TrajectoryFormat::aisg:
-      return "aisg";
+  for (const auto& [known, name] : kFormatNames) {
+    if (known == format) return name;
   }
   return "unknown";
 }
