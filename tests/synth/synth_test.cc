@@ -297,30 +297,24 @@ TEST(GroundTruthFlow, IsZeroOnTheBodyAndMostlyUnknownAcrossTheUTurn) {
 
 // --- files -------------------------------------------------------------------------------------
 
+// A short sequence written to a folder of the test's own (ctest may run tests in parallel).
 class WrittenSequence : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(matchloc::testing::temp_dir("synth-written"));
-    options_ = new SynthOptions(clean_options(200, 5));
-    write_sequence(dir_->string(), *options_, [](std::size_t done, std::size_t total) {
+  void SetUp() override {
+    dir_ = matchloc::testing::temp_dir(
+        std::string("synth-") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    write_sequence(dir_.string(), options_, [this](std::size_t done, std::size_t total) {
       EXPECT_LE(done, total);
       ++progress_calls_;
     });
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-    delete options_;
-  }
-  static std::string path(const std::string& relative) { return (*dir_ / relative).string(); }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& relative) const { return (dir_ / relative).string(); }
 
-  static fs::path* dir_;
-  static SynthOptions* options_;
-  static int progress_calls_;
+  fs::path dir_;
+  const SynthOptions options_ = clean_options(200, 5);
+  int progress_calls_ = 0;
 };
-fs::path* WrittenSequence::dir_ = nullptr;
-SynthOptions* WrittenSequence::options_ = nullptr;
-int WrittenSequence::progress_calls_ = 0;
 
 TEST_F(WrittenSequence, IsTheGenericFolderFormatWithDepthFlowAndMask) {
   EXPECT_EQ(progress_calls_, 5);
@@ -330,14 +324,14 @@ TEST_F(WrittenSequence, IsTheGenericFolderFormatWithDepthFlowAndMask) {
     EXPECT_EQ(fs::is_regular_file(path("flow/" + frame_name(i) + ".flo")), i < 4);
   }
   const cv::Mat mask = cv::imread(path("body_mask.png"), cv::IMREAD_UNCHANGED);
-  EXPECT_EQ(cv::countNonZero(mask != Renderer(*options_).body_mask()), 0);
+  EXPECT_EQ(cv::countNonZero(mask != Renderer(options_).body_mask()), 0);
   std::ifstream json(path("synth.json"));
   EXPECT_NE(std::string(std::istreambuf_iterator<char>(json), {}).find("\"seed\": 1"),
             std::string::npos);
 
-  const std::vector<io::Sequence> read = io::read_sequences(dir_->string(), {});
+  const std::vector<io::Sequence> read = io::read_sequences(dir_.string(), {});
   ASSERT_EQ(read.size(), 1u);
-  const SynthSequence expected = generate_sequence(*options_);
+  const SynthSequence expected = generate_sequence(options_);
   ASSERT_EQ(read[0].frames.size(), 5u);
   ASSERT_TRUE(read[0].ground_truth.has_value());
   EXPECT_NEAR(read[0].camera.fx, expected.camera.fx, 1e-12);
@@ -350,8 +344,8 @@ TEST_F(WrittenSequence, IsTheGenericFolderFormatWithDepthFlowAndMask) {
 }
 
 TEST_F(WrittenSequence, FlowFilesAgreeWithDepthPosesAndImages) {
-  const auto truth = *io::read_sequences(dir_->string(), {})[0].ground_truth;
-  const Camera camera = generate_sequence(*options_).camera;
+  const auto truth = *io::read_sequences(dir_.string(), {})[0].ground_truth;
+  const Camera camera = generate_sequence(options_).camera;
   const cv::Mat body = cv::imread(path("body_mask.png"), cv::IMREAD_GRAYSCALE);
   std::mt19937 random(7);
   for (int i = 0; i < 4; ++i) {
