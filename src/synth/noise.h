@@ -26,17 +26,23 @@ std::uint64_t hash_combine(std::uint64_t a, std::uint64_t b, Rest... rest) {
 // A uniform number in [0, 1) from a hash.
 inline double unit(std::uint64_t h) { return static_cast<double>(h >> 11) * 0x1.0p-53; }
 
-// A cheap 32-bit lattice hash for noise (called millions of times per frame).
-inline std::uint32_t lattice_hash(std::int64_t x, std::int64_t y, std::uint32_t salt) {
-  std::uint32_t h = static_cast<std::uint32_t>(x) * 0x8da6b343u ^
-                    static_cast<std::uint32_t>(y) * 0xd8163841u ^ salt * 0xcb1ab31fu;
+// A cheap 32-bit lattice hash for noise (called millions of times per frame): a linear mix of
+// the coordinates, then a finaliser.
+constexpr std::uint32_t kHashX = 0x8da6b343u, kHashY = 0xd8163841u, kHashSalt = 0xcb1ab31fu;
+
+inline std::uint32_t finalise(std::uint32_t h) {
   h ^= h >> 13;
   h *= 0x5bd1e995u;
   return h ^ (h >> 15);
 }
 
-inline float lattice_unit(std::int64_t x, std::int64_t y, std::uint32_t salt) {
-  return static_cast<float>(lattice_hash(x, y, salt) >> 8) * (1.0f / 16777216.0f);
+inline std::uint32_t lattice_hash(std::int64_t x, std::int64_t y, std::uint32_t salt) {
+  return finalise(static_cast<std::uint32_t>(x) * kHashX ^ static_cast<std::uint32_t>(y) * kHashY ^
+                  salt * kHashSalt);
+}
+
+inline float to_unit_float(std::uint32_t h) {
+  return static_cast<float>(h >> 8) * (1.0f / 16777216.0f);
 }
 
 class Rng {
@@ -63,11 +69,17 @@ inline float clamp01(float x) { return x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x); 
 // kilometres while the finest texture detail is a centimetre.
 inline float value_noise(double x, double y, std::uint32_t salt) {
   const double fx = std::floor(x), fy = std::floor(y);
-  const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
   const float tx = smooth(static_cast<float>(x - fx)), ty = smooth(static_cast<float>(y - fy));
-  const float a = lattice_unit(ix, iy, salt), b = lattice_unit(ix + 1, iy, salt);
-  const float c = lattice_unit(ix, iy + 1, salt), d = lattice_unit(ix + 1, iy + 1, salt);
-  return (a + (b - a) * tx) + ((c + (d - c) * tx) - (a + (b - a) * tx)) * ty;
+  // The four corners' linear mixes differ by the x and y constants (unsigned wrap-around).
+  const std::uint32_t base = static_cast<std::uint32_t>(static_cast<std::int64_t>(fx)) * kHashX;
+  const std::uint32_t row = static_cast<std::uint32_t>(static_cast<std::int64_t>(fy)) * kHashY;
+  const std::uint32_t s = salt * kHashSalt;
+  const float a = to_unit_float(finalise(base ^ row ^ s));
+  const float b = to_unit_float(finalise((base + kHashX) ^ row ^ s));
+  const float c = to_unit_float(finalise(base ^ (row + kHashY) ^ s));
+  const float d = to_unit_float(finalise((base + kHashX) ^ (row + kHashY) ^ s));
+  const float bottom = a + (b - a) * tx, top = c + (d - c) * tx;
+  return bottom + (top - bottom) * ty;
 }
 
 // Zero-mean fractal noise from `wavelength` (metres) down through `octaves` halvings, each

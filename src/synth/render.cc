@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 
 #include "synth/noise.h"
 #include "synth/scene.h"
@@ -77,15 +78,22 @@ struct Renderer::Impl {
   Camera camera;
   Hood hood;
   cv::Mat body_mask;
+  // The body's pixel-centre samples, the same in every frame: rendered once.
+  std::vector<Sample> body;
+
+  // The body seen at image point (u, v), if it covers it.
+  std::optional<Sample> body_sample(double u, double v) const {
+    if (!options.vehicle_body) return std::nullopt;
+    const double x = (u - camera.cx) / camera.fx, y = (v - camera.cy) / camera.fy;
+    const double z = hood.depth(x, y);
+    if (z <= 0) return std::nullopt;
+    const double footprint = 3.0 * z / camera.fx;
+    return Sample{hood.color(x, z, footprint), static_cast<float>(z), kBodySurface};
+  }
 
   Sample sample(const CityView& city, const Pose& scene_from_camera, double u, double v) const {
+    if (const std::optional<Sample> on_body = body_sample(u, v)) return *on_body;
     const double x = (u - camera.cx) / camera.fx, y = (v - camera.cy) / camera.fy;
-    if (options.vehicle_body) {
-      if (const double z = hood.depth(x, y); z > 0) {
-        const double footprint = 3.0 * z / camera.fx;
-        return {hood.color(x, z, footprint), static_cast<float>(z), kBodySurface};
-      }
-    }
     const Eigen::Vector3d direction = scene_from_camera.R * Eigen::Vector3d(x, y, 1.0);
     const SurfaceSample s = city.trace(scene_from_camera.t, direction, 1.0 / camera.fx);
     return {s.color, static_cast<float>(s.depth), s.surface};
@@ -98,11 +106,15 @@ Renderer::Renderer(const SynthOptions& options) : impl_(std::make_unique<Impl>()
   impl_->camera = synth_camera(options);
   impl_->body_mask = cv::Mat(options.height, options.width, CV_8U, cv::Scalar(0));
   if (options.vehicle_body) {
-    for (int v = 0; v < options.height; ++v)
-      for (int u = 0; u < options.width; ++u)
-        if (impl_->hood.depth((u - impl_->camera.cx) / impl_->camera.fx,
-                              (v - impl_->camera.cy) / impl_->camera.fy) > 0)
+    impl_->body.resize(static_cast<std::size_t>(options.width) * options.height);
+    for (int v = 0; v < options.height; ++v) {
+      for (int u = 0; u < options.width; ++u) {
+        if (const std::optional<Sample> s = impl_->body_sample(u, v)) {
+          impl_->body[static_cast<std::size_t>(v) * options.width + u] = *s;
           impl_->body_mask.at<std::uint8_t>(v, u) = 255;
+        }
+      }
+    }
   }
 }
 
@@ -137,7 +149,11 @@ RenderedFrame Renderer::render(const SynthSequence& sequence, std::size_t index)
   std::vector<Sample> rows(static_cast<std::size_t>(3) * width);
   const auto row = [&](int v) { return rows.data() + static_cast<std::size_t>(v % 3) * width; };
   const auto trace_row = [&](int v) {
-    for (int u = 0; u < width; ++u) row(v)[u] = r.sample(city, scene_from_camera, u, v);
+    const std::uint8_t* body = r.body_mask.ptr<std::uint8_t>(v);
+    for (int u = 0; u < width; ++u) {
+      row(v)[u] = body[u] ? r.body[static_cast<std::size_t>(v) * width + u]
+                          : r.sample(city, scene_from_camera, u, v);
+    }
   };
   trace_row(0);
   for (int v = 0; v < height; ++v) {

@@ -114,10 +114,10 @@ cv::Vec3f window_color(const Building& b, double wu, double wv, double footprint
   // wu, wv: position inside the window opening, from its lower left corner.
   const double frame = 0.07;
   cv::Vec3f glass = b.glass * static_cast<float>(0.7 + 0.8 * unit(window_hash));
-  if (unit(window_hash >> 7) < 0.12) glass = cv::Vec3f(0.85f, 0.72f, 0.45f) * 0.75f;  // lit
+  if (unit(mix64(window_hash + 1)) < 0.12) glass = cv::Vec3f(0.85f, 0.72f, 0.45f) * 0.75f;  // lit
   glass +=
       cv::Vec3f(0.05f, 0.06f, 0.08f) * static_cast<float>(wv / b.window_height);  // sky reflection
-  if (unit(window_hash >> 14) < 0.35 && wu < b.window_width * 0.45)               // a drawn curtain
+  if (unit(mix64(window_hash + 2)) < 0.35 && wu < b.window_width * 0.45)          // a drawn curtain
     glass = mix(glass, cv::Vec3f(0.72f, 0.68f, 0.6f), 0.7f);
   const float inside = coverage(wu, frame, b.window_width - frame, footprint) *
                        coverage(wv, frame, b.window_height - frame, footprint);
@@ -494,8 +494,10 @@ cv::Vec3f CityView::ground_color(const Eigen::Vector3d& p, double footprint) con
     float paint = 0;
     if (in_x_street) paint = std::max(paint, marking(p.x(), wy, wx, footprint));
     if (in_y_street) paint = std::max(paint, marking(p.y(), wx, wy, footprint));
-    const float wear = 0.75f + 0.5f * fractal_noise(p.x(), p.y(), 0.5, 5, footprint, salt + 47);
-    color = mix(color, cv::Vec3f(0.85f, 0.85f, 0.80f), paint * clamp01(wear));
+    if (paint > 0) {
+      const float wear = 0.75f + 0.5f * fractal_noise(p.x(), p.y(), 0.5, 5, footprint, salt + 47);
+      color = mix(color, cv::Vec3f(0.85f, 0.85f, 0.80f), paint * clamp01(wear));
+    }
   } else {
     // Sidewalk: 0.5 m pavers of varying shade with dark joints, a kerb along the road.
     const double across = in_x_street && std::abs(wy) < std::abs(wx) ? std::abs(wy) : std::abs(wx);
