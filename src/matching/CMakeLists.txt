@@ -1,2 +1,5 @@
-add_library(matchloc_matching INTERFACE)  # placeholder until the layer lands
-target_link_libraries(matchloc_matching INTERFACE matchloc_core)
+matchloc_library(matchloc_matching
+  SOURCES matcher_factory.cc sparse_matcher.cc descriptor_matching.cc keypoint_selection.cc
+          dis_matcher.cc
+          image_checks.cc allocator.cc
+  DEPS matchloc_core opencv_core opencv_imgproc opencv_features2d opencv_video)

@@ -1,5 +1,8 @@
 // matching: the Matcher interface, its factory by name and the classical OpenCV matchers
 // (sift, orb, akaze: ratio test and mutual check; dis: dense DIS optical flow on a grid).
+//
+// Threads: the matchers use OpenCV's parallel loops and BLAS as they are configured; the
+// caller fixes the thread count once (cv::setNumThreads) before matching.
 #pragma once
 
 #include <memory>
@@ -16,31 +19,43 @@ struct Match {
   float confidence = 1.f;
 };
 
-// What a matcher computes once per frame (keypoints and descriptors, a pyramid, ...), so that a
-// frame shared by two consecutive pairs is processed once.
+// What a matcher computes once per frame (keypoints and descriptors, the image for the flow),
+// so that a frame shared by two consecutive pairs is processed once.
 struct FrameFeatures {
   virtual ~FrameFeatures() = default;
+  // Where features were found (sparse) or flow is sampled (dense), in pixels.
+  virtual std::vector<cv::Point2f> locations() const = 0;
 };
 
 class Matcher {
  public:
   virtual ~Matcher() = default;
   virtual std::string name() const = 0;
-  // gray: 8-bit single-channel image; mask: empty or 8-bit, non-zero where features are allowed.
+  // gray: 8-bit single-channel image; mask: empty or 8-bit of the same size, non-zero where
+  // features are allowed. Throws std::invalid_argument for any other image or mask type.
   virtual std::shared_ptr<const FrameFeatures> prepare(const cv::Mat& gray,
                                                        const cv::Mat& mask) const = 0;
+  // a and b must come from this matcher's prepare (std::invalid_argument otherwise).
   virtual std::vector<Match> match(const FrameFeatures& a, const FrameFeatures& b) const = 0;
 };
 
 struct MatcherOptions {
-  int max_features = 8000;     // per image, for the sparse detectors
-  float ratio = 0.8f;          // Lowe's ratio test
-  bool mutual = true;          // keep only mutual nearest neighbours
-  int dense_grid_step = 8;     // dis: sample the flow every N pixels
-  float fb_tolerance_px = 1.f; // dis: forward-backward error giving confidence 0.5
+  // Keypoints per image for sift (default 8000) and orb (default 3000); 0: the default. akaze
+  // keeps what its detector threshold gives (about 1500 on KITTI).
+  int max_features = 0;
+  float ratio = 0.8f;           // Lowe's ratio test: best / second-best distance below this
+  bool mutual = true;           // keep only mutual nearest neighbours
+  int dense_grid_step = 8;      // dis: sample the flow every N pixels
+  float fb_tolerance_px = 1.f;  // dis: forward-backward error giving confidence 0.5
 };
 
 // "sift", "orb", "akaze", "dis". Throws InputError for an unknown name, listing the known ones.
+//
+// Confidence of a match, 0.5 where a match becomes as likely right as wrong: sparse matchers give
+// 1 - 0.5 (d1 / d2) / ratio (d1, d2: distances to the best and second-best descriptor of the
+// other image), i.e. 0.5 at the ratio test's limit (Lowe chose 0.8 where the densities of right
+// and wrong matches cross) and 1 for a unique match; dis gives 1 / (1 + (e / fb_tolerance_px)^2)
+// for a forward-backward error of e pixels.
 std::unique_ptr<Matcher> make_matcher(const std::string& name, const MatcherOptions& options = {});
 std::vector<std::string> matcher_names();
 

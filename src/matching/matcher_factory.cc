@@ -1,0 +1,78 @@
+#include <functional>
+#include <utility>
+
+#include "core/error.h"
+#include "matching/dis_matcher.h"
+#include "matching/matcher.h"
+#include "matching/sparse_matcher.h"
+
+namespace matchloc {
+namespace {
+
+using Factory = std::function<std::unique_ptr<Matcher>(const MatcherOptions&)>;
+
+std::unique_ptr<Matcher> sparse(const std::string& name, Detection detection,
+                                const MatcherOptions& options) {
+  return std::make_unique<SparseMatcher>(name, std::move(detection),
+                                         DescriptorMatchOptions{options.ratio, options.mutual});
+}
+
+int feature_count(const MatcherOptions& options, int fallback) {
+  return options.max_features > 0 ? options.max_features : fallback;
+}
+
+// ORB ranks corners by Harris score, so its strongest keypoints pile up on foliage; turns at 1 Hz
+// keep only one side of the image in view and fail without keypoints there. Detect three times
+// as many and keep an even spread (32 px cells). 3000 keypoints keep the Hamming matching
+// within the time budget.
+Detection orb_detection(const MatcherOptions& options) {
+  const int count = feature_count(options, 3000);
+  return {cv::ORB::create(3 * count), count, 32};
+}
+
+// In the order users see them, the default first.
+const std::vector<std::pair<std::string, Factory>>& factories() {
+  static const std::vector<std::pair<std::string, Factory>> all = {
+      {"sift",
+       [](const MatcherOptions& o) {
+         return sparse("sift", {cv::SIFT::create(feature_count(o, 8000))}, o);
+       }},
+      {"orb", [](const MatcherOptions& o) { return sparse("orb", orb_detection(o), o); }},
+      {"akaze", [](const MatcherOptions& o) { return sparse("akaze", {cv::AKAZE::create()}, o); }},
+      {"dis",
+       [](const MatcherOptions& o) {
+         return std::make_unique<DisMatcher>(o.dense_grid_step, o.fb_tolerance_px);
+       }},
+  };
+  return all;
+}
+
+void validate(const MatcherOptions& options) {
+  if (options.max_features < 0) throw InputError("matcher", "max_features must not be negative");
+  if (!(options.ratio > 0.f && options.ratio <= 1.f))
+    throw InputError("matcher", "the ratio test's ratio must be in (0, 1]");
+  if (options.dense_grid_step < 1) throw InputError("matcher", "the grid step must be positive");
+  if (!(options.fb_tolerance_px > 0.f))
+    throw InputError("matcher", "the forward-backward tolerance must be positive");
+}
+
+}  // namespace
+
+std::vector<std::string> matcher_names() {
+  std::vector<std::string> names;
+  for (const auto& entry : factories()) names.push_back(entry.first);
+  return names;
+}
+
+std::unique_ptr<Matcher> make_matcher(const std::string& name, const MatcherOptions& options) {
+  for (const auto& [known_name, factory] : factories()) {
+    if (known_name != name) continue;
+    validate(options);
+    return factory(options);
+  }
+  std::string known;
+  for (const std::string& n : matcher_names()) known += (known.empty() ? "" : ", ") + n;
+  throw InputError("--matcher", "unknown matcher '" + name + "' (known: " + known + ")");
+}
+
+}  // namespace matchloc
