@@ -1,2 +1,6 @@
-add_library(matchloc_pose INTERFACE)  # placeholder until the layer lands
-target_link_libraries(matchloc_pose INTERFACE matchloc_core)
+matchloc_library(matchloc_pose
+  SOURCES two_view.cc relative_pose_refinement.cc
+  DEPS matchloc_matching opencv_calib3d)
+# Eigen's expression templates run about 30 times slower unoptimised; the refinement is optimised
+# in every build so that Debug and sanitizer test runs stay fast.
+set_source_files_properties(relative_pose_refinement.cc PROPERTIES COMPILE_OPTIONS -O2)

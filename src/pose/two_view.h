@@ -1,5 +1,6 @@
 // pose: relative pose of two views from matches (essential matrix with RANSAC or OpenCV's USAC,
-// recoverPose) and the paper's heuristics for scale and for pairs without overlap.
+// recoverPose, a non-linear polish) and the paper's heuristics for scale and for pairs without
+// overlap.
 #pragma once
 
 #include <string>
@@ -11,26 +12,39 @@
 
 namespace matchloc {
 
+// ransac: OpenCV's RANSAC (the paper's choice); magsac: USAC_MAGSAC (MAGSAC++); gc-ransac:
+// USAC_ACCURATE (GC-RANSAC local optimisation).
 enum class RobustMethod { ransac, magsac, gc_ransac };
-RobustMethod parse_robust_method(const std::string& name);  // "ransac", "magsac", "gc-ransac"
+// "ransac", "magsac", "gc-ransac"; throws InputError listing them for any other name.
+RobustMethod parse_robust_method(const std::string& name);
 std::string to_string(RobustMethod method);
 
 struct PoseOptions {
   RobustMethod method = RobustMethod::ransac;
-  double prob = 0.99999;     // the paper's values
+  double prob = 0.99999;  // the paper's values
   double threshold_px = 0.9;
-  float min_confidence = 0.5f;  // a match counts as confident at or above this
+  int max_iterations = 1000;  // of the robust estimator (OpenCV's default)
+  // Polish R and the direction of t on the inliers (robust Sampson error); see
+  // relative_pose_refinement.h.
+  bool refine = true;
+  float min_confidence = 0.5f;     // a match counts as confident at or above this
   int min_confident_matches = 30;  // fewer: the pair has no overlap, use the rotation heuristic
+  int min_inliers = 15;            // fewer after estimation: the geometry is degenerate
   // Translation magnitude: fixed_translation_m, or speed_mps * dt when speed_mps > 0.
   double fixed_translation_m = 10.0;
   double speed_mps = 0.0;
-  // No-overlap heuristic: rotation of no_overlap_angle about this camera axis (camera y for a
-  // normally mounted camera, camera x for one mounted on its side), no translation direction.
+  // No-overlap heuristic: a rotation of no_overlap_angle about this camera axis (camera y for a
+  // normally mounted camera, camera x for one mounted on its side). The second camera's centre
+  // is put the translation magnitude ahead of the first along no_overlap_heading (camera a's
+  // frame; its optical axis by default: the vehicle keeps driving while it turns around).
   Eigen::Vector3d no_overlap_axis = Eigen::Vector3d::UnitY();
   double no_overlap_angle = 3.14159265358979323846;
+  Eigen::Vector3d no_overlap_heading = Eigen::Vector3d::UnitZ();
 };
 
-// How a pair's pose was produced.
+// How a pair's pose was produced: from the essential matrix; by the rotation heuristic because
+// too few matches were confident (no_overlap) or because the confident matches admit no
+// essential matrix with enough inliers (degenerate).
 enum class PosePath { essential, no_overlap, degenerate };
 std::string to_string(PosePath path);
 
@@ -42,9 +56,18 @@ struct TwoViewResult {
   double estimate_ms = 0;
 };
 
-// Undistorts the matches with the camera (when it has distortion), estimates E, recovers R and
-// the direction of t, and applies the heuristics. dt is the pair's time interval in seconds.
-TwoViewResult estimate_two_view(const std::vector<Match>& matches, const Camera& camera,
-                                double dt, const PoseOptions& options);
+// Throws InputError naming the option that is out of range.
+void validate(const PoseOptions& options);
+
+// The translation magnitude of a pair dt seconds apart. Throws std::invalid_argument when the
+// speed heuristic is on and dt is negative or not finite.
+double translation_magnitude(double dt, const PoseOptions& options);
+
+// Undistorts the matches with the camera (when it has distortion), estimates E from the
+// confident matches, recovers R and the direction of t, refines them, and applies the
+// heuristics. dt is the pair's time interval in seconds. `inliers` counts the robust
+// estimator's inliers that pass recoverPose's cheirality check. Validates the options first.
+TwoViewResult estimate_two_view(const std::vector<Match>& matches, const Camera& camera, double dt,
+                                const PoseOptions& options);
 
 }  // namespace matchloc
