@@ -1,0 +1,250 @@
+// bench_stage1: speed and accuracy of the first stage (matcher + two-view pose) on KITTI 07 at
+// 1 Hz, every matcher side by side.
+//
+// Pairs i -> i+10 (dt ~ 1.04 s), processed as a running trajectory: each frame is decoded and
+// prepared once when it arrives, then matched with the frame ten before it. Times per pair are
+// those of the new frame (decode, features) plus match and estimate; the table gives medians.
+// R_r = angle of R_pred^T R_gt, R_t = |t| of inv(pred) * gt (the challenge metric per pair),
+// with the translation magnitude fixed at 10 m and with speed * dt.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "core/pose.h"
+#include "matching/allocator.h"
+#include "matching/matcher.h"
+#include "pose/two_view.h"
+
+namespace {
+
+using namespace matchloc;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kStep = 10;  // frames between the two images of a pair: 1 Hz from 10 Hz
+
+struct Kitti {
+  std::vector<std::string> images;
+  std::vector<double> times;
+  std::vector<Pose> world_from_camera;
+  Camera camera;
+};
+
+std::vector<std::string> lines_of(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot open");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) lines.push_back(line);
+  return lines;
+}
+
+// The first `frames` frames of sequence 07 with times and ground truth.
+Kitti read_kitti(const std::string& root, int frames) {
+  const std::string sequence = root + "/sequences/07";
+  const auto times = lines_of(sequence + "/times.txt");
+  const auto poses = lines_of(root + "/poses/07.txt");
+  if (static_cast<int>(std::min(times.size(), poses.size())) < frames)
+    throw InputError(root, "fewer frames than the pairs asked for");
+  Kitti kitti;
+  // Intrinsics of P0 in calib.txt.
+  kitti.camera.fx = kitti.camera.fy = 707.0912;
+  kitti.camera.cx = 601.8873;
+  kitti.camera.cy = 183.1104;
+  for (int i = 0; i < frames; ++i) {
+    char name[16];
+    std::snprintf(name, sizeof name, "%06d.png", i);
+    kitti.images.push_back(sequence + "/image_0/" + name);
+    kitti.times.push_back(std::stod(times[i]));
+    std::istringstream row(poses[i]);
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    for (int k = 0; k < 12; ++k) row >> T(k / 4, k % 4);
+    if (!row)
+      throw InputError(root + "/poses/07.txt", "line " + std::to_string(i + 1) + " is short");
+    kitti.world_from_camera.push_back(Pose::from_matrix(T));
+  }
+  return kitti;
+}
+
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// What one pair measured; the stage times in milliseconds.
+struct PairRecord {
+  std::array<double, 4> ms{};  // decode, features, match, estimate
+  double r_r = 0, r_t_fixed = 0, r_t_speed = 0;
+  int features = 0, matches = 0, inliers = 0;
+  PosePath path = PosePath::degenerate;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double mean(const std::vector<double>& v) {
+  double sum = 0;
+  for (double x : v) sum += x;
+  return sum / static_cast<double>(v.size());
+}
+
+template <typename Field>
+std::vector<double> column(const std::vector<PairRecord>& records, Field field) {
+  std::vector<double> values;
+  for (const PairRecord& r : records) values.push_back(field(r));
+  return values;
+}
+
+struct Settings {
+  std::string data;
+  int pairs = 150;
+  double speed = 6.08;  // the sequence's mean speed over these frames, m/s
+  bool per_pair = false;
+  MatcherOptions matcher;
+  PoseOptions pose;
+};
+
+std::vector<PairRecord> run_matcher(const std::string& name, const Kitti& kitti,
+                                    const Settings& settings) {
+  const auto matcher = make_matcher(name, settings.matcher);
+  PoseOptions speed_options = settings.pose;
+  speed_options.speed_mps = settings.speed;
+  std::map<int, std::shared_ptr<const FrameFeatures>> recent;  // the last kStep frames
+  std::vector<PairRecord> records;
+  for (int frame = 0; frame < settings.pairs + kStep; ++frame) {
+    PairRecord record;
+    auto start = Clock::now();
+    const cv::Mat gray = cv::imread(kitti.images[frame], cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) throw InputError(kitti.images[frame], "cannot decode the image");
+    record.ms[0] = ms_since(start);
+    start = Clock::now();
+    recent[frame] = matcher->prepare(gray, cv::Mat());
+    record.ms[1] = ms_since(start);
+    record.features = static_cast<int>(recent[frame]->locations().size());
+    const int first = frame - kStep;
+    if (first < 0) continue;
+
+    start = Clock::now();
+    const std::vector<Match> matches = matcher->match(*recent[first], *recent[frame]);
+    record.ms[2] = ms_since(start);
+    recent.erase(first);
+    const double dt = kitti.times[frame] - kitti.times[first];
+    start = Clock::now();
+    const TwoViewResult result = estimate_two_view(matches, kitti.camera, dt, settings.pose);
+    record.ms[3] = ms_since(start);
+
+    const Pose gt = kitti.world_from_camera[frame].inverse() * kitti.world_from_camera[first];
+    Pose speed_pose = result.pose;  // the translation scales with the magnitude on every path
+    speed_pose.t *= translation_magnitude(dt, speed_options) / settings.pose.fixed_translation_m;
+    record.r_r = rotation_angle(result.pose.R.transpose() * gt.R);
+    record.r_t_fixed = (result.pose.inverse() * gt).t.norm();
+    record.r_t_speed = (speed_pose.inverse() * gt).t.norm();
+    record.matches = result.matches;
+    record.inliers = result.inliers;
+    record.path = result.path;
+    records.push_back(record);
+    if (settings.per_pair)
+      std::printf("  %s %3d->%3d matches %5d confident %5d inliers %5d R_r %.5f R_t %.2f %s\n",
+                  name.c_str(), first, frame, result.matches, result.confident, result.inliers,
+                  record.r_r, record.r_t_speed, to_string(result.path).c_str());
+  }
+  return records;
+}
+
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  std::string one, five, fifteen;
+  in >> one >> five >> fifteen;
+  return one + " " + five + " " + fifteen;
+}
+
+void print_row(const std::string& name, const std::vector<PairRecord>& records) {
+  std::array<double, 4> stage{};
+  for (int s = 0; s < 4; ++s)
+    stage[s] = median(column(records, [s](const PairRecord& r) { return r.ms[s]; }));
+  const double total = median(
+      column(records, [](const PairRecord& r) { return r.ms[0] + r.ms[1] + r.ms[2] + r.ms[3]; }));
+  const auto r_r = column(records, [](const PairRecord& r) { return r.r_r; });
+  const auto r_t_fixed = column(records, [](const PairRecord& r) { return r.r_t_fixed; });
+  const auto r_t_speed = column(records, [](const PairRecord& r) { return r.r_t_speed; });
+  int heuristic = 0;
+  for (const PairRecord& r : records) heuristic += r.path != PosePath::essential;
+  std::printf(
+      "%-6s %7.1f %8.1f %6.1f %8.1f %6.1f | %.5f %.5f %.5f | %5.2f %5.2f | %5.2f %5.2f | %6.0f "
+      "%6.0f %6.0f %4d\n",
+      name.c_str(), stage[0], stage[1], stage[2], stage[3], total, mean(r_r), median(r_r),
+      *std::max_element(r_r.begin(), r_r.end()), mean(r_t_fixed), median(r_t_fixed),
+      mean(r_t_speed), median(r_t_speed),
+      median(column(records, [](const PairRecord& r) { return double(r.features); })),
+      median(column(records, [](const PairRecord& r) { return double(r.matches); })),
+      median(column(records, [](const PairRecord& r) { return double(r.inliers); })), heuristic);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Settings settings;
+  settings.data = std::string(MATCHLOC_SHARED_DIR) + "/data/kitti";
+  std::vector<std::string> matchers = matcher_names();
+  std::string method = "ransac";
+  int threads = 2;
+  bool no_refine = false;
+  CLI::App app{"Stage-1 speed and accuracy on KITTI 07 at 1 Hz"};
+  app.add_option("--data", settings.data, "KITTI root (sequences/07, poses/07.txt)");
+  app.add_option("--pairs", settings.pairs, "pairs i -> i+10 to run, from i = 0")
+      ->check(CLI::Range(1, 150));
+  app.add_option("--matchers", matchers, "matchers to compare")->delimiter(',');
+  app.add_option("--method", method, "ransac, magsac or gc-ransac");
+  app.add_option("--threads", threads, "cv::setNumThreads");
+  app.add_option("--max-features", settings.matcher.max_features);
+  app.add_option("--min-confidence", settings.pose.min_confidence);
+  app.add_option("--threshold", settings.pose.threshold_px, "RANSAC threshold, px");
+  app.add_option("--max-iterations", settings.pose.max_iterations, "of the robust estimator");
+  app.add_option("--speed", settings.speed, "m/s for the speed * dt translation heuristic");
+  app.add_flag("--no-refine", no_refine, "skip the non-linear polish of the pose");
+  app.add_flag("--per-pair", settings.per_pair, "print a line per pair");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    settings.pose.method = parse_robust_method(method);
+    settings.pose.refine = !no_refine;
+    cv::setNumThreads(threads);
+    const bool reuse = keep_freed_memory_for_reuse();
+    const Kitti kitti = read_kitti(settings.data, settings.pairs + kStep);
+    std::printf(
+        "KITTI 07, %d pairs i -> i+%d, full resolution; cv::setNumThreads(%d) -> %d; "
+        "method %s, threshold %.2f px, refine %s, max_features %d, min_confidence %.2f\n",
+        settings.pairs, kStep, threads, cv::getNumThreads(), method.c_str(),
+        settings.pose.threshold_px, settings.pose.refine ? "on" : "off",
+        settings.matcher.max_features, settings.pose.min_confidence);
+    std::printf("freed memory kept for reuse: %s\n", reuse ? "yes" : "no");
+    std::printf("load average before: %s\n", load_average().c_str());
+    const char* header = "%-6s %7s %8s %6s %8s %6s | %-23s | %-11s | %-11s | %6s %6s %6s %4s\n";
+    std::printf(header, "", "decode", "features", "match", "estimate", "total",
+                "R_r rad: mean median max", "R_t 10 m", "R_t v*dt", "median", "median", "median",
+                "heur");
+    std::printf(header, "matcher", "ms", "ms", "ms", "ms", "ms", "", "mean median", "mean median",
+                "feats", "matches", "inl", "");
+    for (const std::string& name : matchers) {
+      print_row(name, run_matcher(name, kitti, settings));
+      std::fflush(stdout);
+    }
+    std::printf("load average after: %s\n", load_average().c_str());
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "bench_stage1: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}
