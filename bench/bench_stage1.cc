@@ -14,14 +14,13 @@
 #include <fstream>
 #include <map>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <sstream>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "core/error.h"
 #include "core/pose.h"
+#include "io/image.h"
+#include "io/sequence.h"
 #include "matching/allocator.h"
 #include "matching/matcher.h"
 #include "pose/two_view.h"
@@ -33,47 +32,14 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kStep = 10;  // frames between the two images of a pair: 1 Hz from 10 Hz
 
-struct Kitti {
-  std::vector<std::string> images;
-  std::vector<double> times;
-  std::vector<Pose> world_from_camera;
-  Camera camera;
-};
-
-std::vector<std::string> lines_of(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot open");
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);)
-    if (!line.empty()) lines.push_back(line);
-  return lines;
-}
-
-// The first `frames` frames of sequence 07 with times and ground truth.
-Kitti read_kitti(const std::string& root, int frames) {
-  const std::string sequence = root + "/sequences/07";
-  const auto times = lines_of(sequence + "/times.txt");
-  const auto poses = lines_of(root + "/poses/07.txt");
-  if (static_cast<int>(std::min(times.size(), poses.size())) < frames)
-    throw InputError(root, "fewer frames than the pairs asked for");
-  Kitti kitti;
-  // Intrinsics of P0 in calib.txt.
-  kitti.camera.fx = kitti.camera.fy = 707.0912;
-  kitti.camera.cx = 601.8873;
-  kitti.camera.cy = 183.1104;
-  for (int i = 0; i < frames; ++i) {
-    char name[16];
-    std::snprintf(name, sizeof name, "%06d.png", i);
-    kitti.images.push_back(sequence + "/image_0/" + name);
-    kitti.times.push_back(std::stod(times[i]));
-    std::istringstream row(poses[i]);
-    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-    for (int k = 0; k < 12; ++k) row >> T(k / 4, k % 4);
-    if (!row)
-      throw InputError(root + "/poses/07.txt", "line " + std::to_string(i + 1) + " is short");
-    kitti.world_from_camera.push_back(Pose::from_matrix(T));
-  }
-  return kitti;
+// The KITTI sequence under root at 10 Hz with its ground truth.
+io::Sequence read_kitti(const std::string& root) {
+  io::ReadOptions options;
+  options.format = io::InputFormat::kitti;
+  std::vector<io::Sequence> sequences = io::read_sequences(root, options);
+  if (sequences.size() != 1 || !sequences[0].ground_truth)
+    throw InputError(root, "expected one KITTI sequence with ground-truth poses");
+  return std::move(sequences[0]);
 }
 
 double ms_since(Clock::time_point start) {
@@ -116,7 +82,7 @@ struct Settings {
   PoseOptions pose;
 };
 
-std::vector<PairRecord> run_matcher(const std::string& name, const Kitti& kitti,
+std::vector<PairRecord> run_matcher(const std::string& name, const io::Sequence& kitti,
                                     const Settings& settings) {
   const auto matcher = make_matcher(name, settings.matcher);
   PoseOptions speed_options = settings.pose;
@@ -126,8 +92,7 @@ std::vector<PairRecord> run_matcher(const std::string& name, const Kitti& kitti,
   for (int frame = 0; frame < settings.pairs + kStep; ++frame) {
     PairRecord record;
     auto start = Clock::now();
-    const cv::Mat gray = cv::imread(kitti.images[frame], cv::IMREAD_GRAYSCALE);
-    if (gray.empty()) throw InputError(kitti.images[frame], "cannot decode the image");
+    const cv::Mat gray = io::load_gray(kitti.frames[frame].image_path);
     record.ms[0] = ms_since(start);
     start = Clock::now();
     recent[frame] = matcher->prepare(gray, cv::Mat());
@@ -140,12 +105,13 @@ std::vector<PairRecord> run_matcher(const std::string& name, const Kitti& kitti,
     const std::vector<Match> matches = matcher->match(*recent[first], *recent[frame]);
     record.ms[2] = ms_since(start);
     recent.erase(first);
-    const double dt = kitti.times[frame] - kitti.times[first];
+    const double dt = kitti.frames[frame].timestamp - kitti.frames[first].timestamp;
     start = Clock::now();
     const TwoViewResult result = estimate_two_view(matches, kitti.camera, dt, settings.pose);
     record.ms[3] = ms_since(start);
 
-    const Pose gt = kitti.world_from_camera[frame].inverse() * kitti.world_from_camera[first];
+    const std::vector<Pose>& world_from_camera = *kitti.ground_truth;
+    const Pose gt = world_from_camera[frame].inverse() * world_from_camera[first];
     Pose speed_pose = result.pose;  // the translation scales with the magnitude on every path
     speed_pose.t *= translation_magnitude(dt, speed_options) / settings.pose.fixed_translation_m;
     record.r_r = rotation_angle(result.pose.R.transpose() * gt.R);
@@ -222,7 +188,9 @@ int main(int argc, char** argv) {
     settings.pose.refine = !no_refine;
     cv::setNumThreads(threads);
     const bool reuse = keep_freed_memory_for_reuse();
-    const Kitti kitti = read_kitti(settings.data, settings.pairs + kStep);
+    const io::Sequence kitti = read_kitti(settings.data);
+    if (static_cast<int>(kitti.frames.size()) < settings.pairs + kStep)
+      throw InputError(settings.data, "fewer frames than the pairs asked for");
     std::printf(
         "KITTI 07, %d pairs i -> i+%d, full resolution; cv::setNumThreads(%d) -> %d; "
         "method %s, threshold %.2f px, refine %s, max_features %d, min_confidence %.2f\n",
