@@ -1,8 +1,10 @@
 // matching: the Matcher interface, its factory by name and the classical OpenCV matchers
 // (sift, orb, akaze: ratio test and mutual check; dis: dense DIS optical flow on a grid).
 //
-// Threads: the matchers use OpenCV's parallel loops and BLAS as they are configured; the
-// caller fixes the thread count once (cv::setNumThreads) before matching.
+// Threads: the matchers use OpenCV's parallel loops, whose thread count the caller fixes once
+// (cv::setNumThreads) before matching; sift's descriptor distances come from one GEMM per
+// block, which runs on the BLAS library's own threads (OPENBLAS_NUM_THREADS for OpenBLAS).
+// Programs that match many frames should call keep_freed_memory_for_reuse() (allocator.h).
 #pragma once
 
 #include <memory>

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "matching/allocator.h"
 
 namespace matchloc {
 namespace {
@@ -134,6 +135,14 @@ TEST(Dis, FollowsALargeShiftAsInATurn) {
   for (const Match& m : matches) confident += m.confidence >= 0.5f;
   EXPECT_GE(confident, 1500);
   EXPECT_GE(share_consistent(matches, H, 1.f, 0.5f), 0.95);
+}
+
+TEST(Allocator, KeepsFreedMemoryWithGlibc) {
+#if defined(__GLIBC__)
+  EXPECT_TRUE(keep_freed_memory_for_reuse());
+#else
+  EXPECT_FALSE(keep_freed_memory_for_reuse());
+#endif
 }
 
 TEST(MatcherFactory, NamesTheDefaultFirst) {
