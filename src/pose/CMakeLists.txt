@@ -1,5 +1,5 @@
 matchloc_library(matchloc_pose
-  SOURCES two_view.cc relative_pose_refinement.cc
+  SOURCES two_view.cc relative_pose_refinement.cc pure_rotation.cc
   DEPS matchloc_matching opencv_calib3d)
 # Eigen's expression templates run about 30 times slower unoptimised; the refinement is optimised
 # in every build so that Debug and sanitizer test runs stay fast.

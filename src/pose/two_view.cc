@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "pose/pure_rotation.h"
 #include "pose/relative_pose_refinement.h"
 
 namespace matchloc {
@@ -15,7 +16,7 @@ namespace {
 
 // In the order of the enums.
 constexpr const char* kMethodNames[] = {"ransac", "magsac", "gc-ransac"};
-constexpr const char* kPathNames[] = {"essential", "no_overlap", "degenerate"};
+constexpr const char* kPathNames[] = {"essential", "no_overlap", "degenerate", "stationary"};
 
 int opencv_method(RobustMethod method) {
   switch (method) {
@@ -154,8 +155,16 @@ TwoViewResult estimate_two_view(const std::vector<Match>& matches, const Camera&
 
   RelativePose pose;
   std::vector<uchar> inliers;
+  PureRotationFit rotation;
+  if (result.confident >= options.min_confident_matches) {
+    const Rays rays = rays_of(a, b, camera);
+    rotation = fit_pure_rotation(rays.a, rays.b, options.stationary_tolerance_px / camera.fx);
+  }
   if (result.confident < options.min_confident_matches) {
     result.path = PosePath::no_overlap;
+  } else if (rotation.inliers >= options.stationary_fraction * result.confident) {
+    result.path = PosePath::stationary;
+    result.inliers = rotation.inliers;
   } else if (essential_pose(a, b, camera, options, pose, inliers)) {
     result.inliers = static_cast<int>(inliers.size()) -
                      static_cast<int>(std::count(inliers.begin(), inliers.end(), 0));
@@ -170,6 +179,8 @@ TwoViewResult estimate_two_view(const std::vector<Match>& matches, const Camera&
     result.direction = pose.t;
     result.pose.R = pose.R;
     result.pose.t = magnitude * pose.t;
+  } else if (result.path == PosePath::stationary) {
+    result.pose.R = rotation.R;
   } else {
     result.pose.R = rotation_about(options.no_overlap_axis, options.no_overlap_angle);
     // Camera b's centre c lies ahead of a; t = -R c in the b_from_a convention.

@@ -40,12 +40,18 @@ struct PoseOptions {
   Eigen::Vector3d no_overlap_axis = Eigen::Vector3d::UnitY();
   double no_overlap_angle = 3.14159265358979323846;
   Eigen::Vector3d no_overlap_heading = Eigen::Vector3d::UnitZ();
+  // Stationary test: when a pure rotation explains at least stationary_fraction of the
+  // confident matches within stationary_tolerance_px, the pair has no parallax (a stop) and
+  // gets that rotation with no translation, instead of an essential matrix it cannot define.
+  double stationary_tolerance_px = 1.5;
+  double stationary_fraction = 0.7;
 };
 
 // How a pair's pose was produced: from the essential matrix; by the rotation heuristic because
 // too few matches were confident (no_overlap) or because the confident matches admit no
-// essential matrix with enough inliers (degenerate).
-enum class PosePath { essential, no_overlap, degenerate };
+// essential matrix with enough inliers (degenerate); or a pure rotation with no translation
+// because the matches show no parallax (stationary).
+enum class PosePath { essential, no_overlap, degenerate, stationary };
 std::string to_string(PosePath path);
 
 struct TwoViewResult {
