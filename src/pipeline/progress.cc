@@ -24,8 +24,8 @@ void Progress::update(std::size_t done) {
   const int decile = static_cast<int>(10 * done / total_);
   if (!tty_ && decile == last_decile_) return;
   last_decile_ = decile;
-  std::fprintf(stderr, "%s%s %zu/%zu  %.2f/s  ETA %.0f s%s", tty_ ? "\r" : "", label_.c_str(),
-               done, total_, rate, eta, tty_ ? "   " : "\n");
+  std::fprintf(stderr, "%s%s %zu/%zu  %.2f/s  ETA %.0f s%s", tty_ ? "\r" : "", label_.c_str(), done,
+               total_, rate, eta, tty_ ? "   " : "\n");
   std::fflush(stderr);
 }
 

@@ -1,1 +1,200 @@
-// implementation in progress
+#include "pipeline/run_output.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "eval/plot.h"
+#include "eval/report.h"
+#include "pipeline/progress.h"
+
+namespace matchloc {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+double median(std::vector<double> values) {
+  if (values.empty()) return 0;
+  const std::size_t mid = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + mid, values.end());
+  const double upper = values[mid];
+  if (values.size() % 2 == 1) return upper;
+  return 0.5 * (upper + *std::max_element(values.begin(), values.begin() + mid));
+}
+
+// Ground truth at the frames the estimate kept, re-expressed in the first kept camera's frame so
+// that it shares the estimate's world (the metrics do not need this; the plot does).
+Trajectory ground_truth_at(const io::Sequence& sequence, const OdometryResult& result) {
+  Trajectory truth;
+  truth.id = result.trajectory.id;
+  truth.stamps = result.trajectory.stamps;
+  truth.names = result.trajectory.names;
+  const Pose first_from_world = (*sequence.ground_truth)[result.frame_index.front()].inverse();
+  for (std::size_t i : result.frame_index) {
+    truth.poses.push_back(first_from_world * (*sequence.ground_truth)[i]);
+  }
+  return truth;
+}
+
+json pair_json(const io::Sequence& sequence, const PairReport& pair) {
+  const TwoViewResult& g = pair.geometry;
+  return {{"from", sequence.frames[pair.from].name},
+          {"to", sequence.frames[pair.to].name},
+          {"dt_s", pair.dt},
+          {"gap", pair.gap},
+          {"path", to_string(g.path)},
+          {"matches", g.matches},
+          {"confident_matches", g.confident},
+          {"inliers", g.inliers},
+          {"rotation_deg", rotation_angle(g.pose.R) * 180.0 / M_PI},
+          {"translation_m", g.pose.t.norm()},
+          {"direction", {g.direction.x(), g.direction.y(), g.direction.z()}},
+          {"ms",
+           {{"decode", pair.decode_ms},
+            {"features", pair.features_ms},
+            {"match", pair.match_ms},
+            {"estimate", g.estimate_ms}}}};
+}
+
+json sequence_json(const io::Sequence& sequence, const OdometryResult& result) {
+  json pairs = json::array();
+  std::vector<double> decode, features, match, estimate, total;
+  std::map<std::string, int> paths;
+  for (const PairReport& pair : result.pairs) {
+    pairs.push_back(pair_json(sequence, pair));
+    decode.push_back(pair.decode_ms);
+    features.push_back(pair.features_ms);
+    match.push_back(pair.match_ms);
+    estimate.push_back(pair.geometry.estimate_ms);
+    total.push_back(pair.decode_ms + pair.features_ms + pair.match_ms + pair.geometry.estimate_ms);
+    ++paths[to_string(pair.geometry.path)];
+  }
+  return {{"id", sequence.id},
+          {"source", sequence.source},
+          {"frames", sequence.frames.size()},
+          {"frames_used", result.frame_index.size()},
+          {"static_fraction", result.static_fraction},
+          {"paths", paths},
+          {"median_ms",
+           {{"decode", median(decode)},
+            {"features", median(features)},
+            {"match", median(match)},
+            {"estimate", median(estimate)},
+            {"total", median(total)}}},
+          {"warnings", result.warnings},
+          {"pairs", pairs}};
+}
+
+json options_json(const RunRequest& request) {
+  const OdometryOptions& o = request.odometry;
+  return {{"matcher", o.matcher},
+          {"every", request.read.every},
+          {"phase", request.read.phase},
+          {"method", to_string(o.pose.method)},
+          {"threshold_px", o.pose.threshold_px},
+          {"prob", o.pose.prob},
+          {"translation", o.pose.speed_mps > 0 ? "speed * dt" : "fixed"},
+          {"fixed_translation_m", o.pose.fixed_translation_m},
+          {"speed_mps", o.pose.speed_mps},
+          {"min_confident_matches", o.pose.min_confident_matches},
+          {"static_mask", o.detect_static_regions},
+          {"gap_threshold_s", o.gap_threshold_s}};
+}
+
+void write_json(const fs::path& path, const json& value) {
+  std::ofstream out(path);
+  out << value.dump(2) << "\n";
+  if (!out) throw InputError(path.string(), "cannot write the file");
+}
+
+std::string extension(io::TrajectoryFormat format) {
+  return format == io::TrajectoryFormat::aisg ? ".csv" : ".txt";
+}
+
+// One file for the challenge CSV (it holds several trajectories); one per trajectory otherwise,
+// suffixed with its id when there are several.
+std::vector<std::string> write_in_format(const fs::path& dir, const std::string& stem,
+                                         const std::vector<Trajectory>& trajectories,
+                                         io::TrajectoryFormat format) {
+  if (format == io::TrajectoryFormat::aisg || trajectories.size() == 1) {
+    const std::string path = (dir / (stem + extension(format))).string();
+    io::write_trajectories(path, trajectories, format);
+    return {path};
+  }
+  std::vector<std::string> paths;
+  for (const Trajectory& t : trajectories) {
+    paths.push_back((dir / (stem + "_" + t.id + extension(format))).string());
+    io::write_trajectories(paths.back(), {t}, format);
+  }
+  return paths;
+}
+
+std::vector<std::size_t> gap_indices(const OdometryResult& result) {
+  std::vector<std::size_t> gaps;
+  for (std::size_t k = 0; k < result.pairs.size(); ++k) {
+    if (result.pairs[k].gap) gaps.push_back(k);
+  }
+  return gaps;
+}
+
+}  // namespace
+
+RunSummary run_to_folder(const RunRequest& request) {
+  const std::vector<io::Sequence> sequences = io::read_sequences(request.input, request.read);
+  const fs::path dir(request.out_dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(request.out_dir, "cannot create the output folder: " + ec.message());
+
+  RunSummary summary;
+  std::vector<Trajectory> estimates, truths;
+  json report = {{"input", request.input}, {"options", options_json(request)}};
+  for (const io::Sequence& sequence : sequences) {
+    Progress progress("pairs" + (sequences.size() > 1 ? " " + sequence.id : std::string()),
+                      sequence.frames.size() - 1, !request.quiet);
+    OdometryOptions options = request.odometry;
+    options.on_progress = [&progress](std::size_t done, std::size_t) { progress.update(done); };
+    const OdometryResult result = run_odometry(sequence, options);
+    progress.finish();
+
+    summary.pairs += result.pairs.size();
+    summary.warnings.insert(summary.warnings.end(), result.warnings.begin(), result.warnings.end());
+    report["sequences"].push_back(sequence_json(sequence, result));
+    estimates.push_back(result.trajectory);
+    const bool has_truth = sequence.ground_truth.has_value();
+    if (has_truth) truths.push_back(ground_truth_at(sequence, result));
+
+    const std::string plot_name =
+        sequences.size() == 1 ? "trajectory.png" : "trajectory_" + sequence.id + ".png";
+    eval::PlotOptions plot;
+    plot.title = "matchloc " + request.odometry.matcher + ": " +
+                 (sequence.id.empty() ? request.input : sequence.id);
+    eval::write_trajectory_plot((dir / plot_name).string(), result.trajectory,
+                                has_truth ? &truths.back() : nullptr, gap_indices(result), plot);
+    summary.written.push_back((dir / plot_name).string());
+  }
+
+  for (const std::string& path :
+       write_in_format(dir, "trajectory", estimates, request.output_format)) {
+    summary.written.push_back(path);
+  }
+  if (!truths.empty() && truths.size() == estimates.size()) {
+    for (const std::string& path :
+         write_in_format(dir, "groundtruth", truths, request.output_format)) {
+      summary.written.push_back(path);
+    }
+    const eval::EvalReport metrics = eval::evaluate(truths, estimates, eval::EvalOptions{});
+    write_json(dir / "metrics.json", eval::to_json(metrics));
+    summary.written.push_back((dir / "metrics.json").string());
+    summary.metrics_table = eval::format_table(metrics);
+  }
+  write_json(dir / "report.json", report);
+  summary.written.push_back((dir / "report.json").string());
+  return summary;
+}
+
+}  // namespace matchloc

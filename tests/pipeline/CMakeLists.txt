@@ -1,1 +1,2 @@
 matchloc_test(test_static_mask SOURCES static_mask_test.cc DEPS matchloc_static_mask matchloc_synth)
+matchloc_test(test_odometry SOURCES odometry_test.cc DEPS matchloc_pipeline matchloc_synth)

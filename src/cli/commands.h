@@ -1,0 +1,38 @@
+// cli: the `matchloc` executable. Each subcommand maps its flags onto a library call and has no
+// logic of its own.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include "pipeline/run_output.h"
+
+namespace matchloc::synth {
+struct SynthOptions;
+}
+
+namespace matchloc::cli {
+
+void add_run_command(CLI::App& app);
+void add_eval_command(CLI::App& app);
+void add_synth_command(CLI::App& app);
+void add_demo_command(CLI::App& app);
+
+// Flags shared by `run` and `demo` (matcher, pose estimation, heuristics, output), bound to
+// `request`; parse_run_flags() turns the string-valued ones into the request's types.
+struct RunFlags {
+  std::string format = "auto";
+  std::string output_format = "tum";
+  std::string method = "ransac";
+  std::string no_overlap_axis = "y";
+  std::vector<int> crop;
+};
+void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags);
+void parse_run_flags(const RunFlags& flags, RunRequest& request);
+// --seed and --frames, shared by `synth` and `demo`.
+void add_synth_flags(CLI::App& command, synth::SynthOptions& options);
+// Renders a synthetic sequence into out_dir with progress on stderr.
+void render_sequence(const std::string& out_dir, const synth::SynthOptions& options, bool quiet);
+// Runs and prints what was written (and the metrics table when there is ground truth).
+void run_and_print(const RunRequest& request);
+
+}  // namespace matchloc::cli

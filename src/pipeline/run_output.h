@@ -1,0 +1,34 @@
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/sequence.h"
+#include "io/trajectory_io.h"
+#include "pipeline/odometry.h"
+
+namespace matchloc {
+
+// What `matchloc run` does, as a library call: read the input, run stage 1 on every sequence in
+// it and write OUT/ = trajectory (chosen format), report.json, a plot per sequence and, when the
+// input has ground truth, groundtruth.* in the same format and metrics.json.
+struct RunRequest {
+  std::string input;
+  io::ReadOptions read;
+  OdometryOptions odometry;
+  std::string out_dir;
+  io::TrajectoryFormat output_format = io::TrajectoryFormat::tum;
+  bool quiet = false;
+};
+
+struct RunSummary {
+  std::vector<std::string> written;  // paths of the files written
+  std::vector<std::string> warnings;
+  std::size_t pairs = 0;
+  std::string metrics_table;  // empty without ground truth
+};
+
+RunSummary run_to_folder(const RunRequest& request);
+
+}  // namespace matchloc

@@ -1,0 +1,162 @@
+// The command contract: exit 0 on success, 2 on bad input or usage with one line on stderr naming
+// the file and the problem, never a crash.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "support/shared_data.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliResult {
+  int exit_code;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+CliResult run_cli(const std::string& args) {
+  // ctest runs tests in parallel: each test captures into files of its own.
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const fs::path dir = fs::temp_directory_path();
+  const fs::path out = dir / ("matchloc-cli-" + test + ".out"),
+                 err = dir / ("matchloc-cli-" + test + ".err");
+  const std::string command =
+      std::string(MATCHLOC_CLI) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const int status = std::system(command.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+void write_file(const fs::path& path, const std::string& text) {
+  fs::create_directories(path.parent_path());
+  std::ofstream(path) << text;
+}
+
+// A valid generic folder with `n` textured frames; tests then break one thing in it.
+fs::path make_folder(const std::string& name, int n = 3) {
+  const fs::path dir = matchloc::testing::temp_dir(name);
+  fs::create_directories(dir / "images");
+  std::string csv = "filename,timestamp\n";
+  cv::RNG rng(7);
+  for (int i = 0; i < n; ++i) {
+    cv::Mat image(120, 160, CV_8U);
+    rng.fill(image, cv::RNG::UNIFORM, 0, 255);
+    const std::string file = "f" + std::to_string(i) + ".png";
+    cv::imwrite((dir / "images" / file).string(), image);
+    csv += file + "," + std::to_string(1.0 * i) + "\n";
+  }
+  write_file(dir / "frames.csv", csv);
+  write_file(dir / "camera.json", R"({"fx": 100, "fy": 100, "cx": 80, "cy": 60})");
+  return dir;
+}
+
+// Bad input: exit 2, a single line on stderr that mentions `needle`.
+void expect_bad_input(const CliResult& r, const std::string& needle) {
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+TEST(Cli, HelpAndVersionSucceed) {
+  EXPECT_EQ(run_cli("--help").exit_code, 0);
+  EXPECT_EQ(run_cli("run --help").exit_code, 0);
+  EXPECT_NE(run_cli("--version").out.find("matchloc"), std::string::npos);
+}
+
+TEST(Cli, UsageErrorsExitTwo) {
+  EXPECT_EQ(run_cli("").exit_code, 2);
+  EXPECT_EQ(run_cli("fly").exit_code, 2);
+  EXPECT_EQ(run_cli("eval --gt only-one.txt").exit_code, 2);
+}
+
+TEST(Cli, MissingInputNamesThePath) {
+  expect_bad_input(run_cli("run /nonexistent/drive -o /tmp/x -q"), "/nonexistent/drive");
+}
+
+TEST(Cli, EmptyFolderIsBadInput) {
+  const fs::path dir = matchloc::testing::temp_dir("cli-empty");
+  expect_bad_input(run_cli("run " + dir.string() + " -o " + (dir / "out").string() + " -q"),
+                   dir.string());
+}
+
+TEST(Cli, UnknownMatcherListsTheKnownOnes) {
+  const fs::path dir = make_folder("cli-matcher");
+  expect_bad_input(
+      run_cli("run " + dir.string() + " --matcher magic -o " + (dir / "out").string() + " -q"),
+      "sift");
+}
+
+TEST(Cli, BadCalibrationIsBadInput) {
+  const fs::path dir = make_folder("cli-calib");
+  write_file(dir / "camera.json", R"({"fx": -5, "fy": 100, "cx": 80, "cy": 60})");
+  expect_bad_input(run_cli("run " + dir.string() + " -o " + (dir / "out").string() + " -q"),
+                   "camera.json");
+  write_file(dir / "camera.json", R"({"fx": 100, "fy": )");
+  expect_bad_input(run_cli("run " + dir.string() + " -o " + (dir / "out").string() + " -q"),
+                   "camera.json");
+}
+
+TEST(Cli, UnsortedTimestampsAreBadInput) {
+  const fs::path dir = make_folder("cli-unsorted");
+  write_file(dir / "frames.csv", "filename,timestamp\nf0.png,2.0\nf1.png,1.0\nf2.png,3.0\n");
+  expect_bad_input(run_cli("run " + dir.string() + " -o " + (dir / "out").string() + " -q"),
+                   "frames.csv");
+}
+
+TEST(Cli, CorruptImageInsideARunIsSkippedWithAWarning) {
+  const fs::path dir = make_folder("cli-corrupt", 4);
+  write_file(dir / "images" / "f2.png", "not a png");
+  const CliResult r =
+      run_cli("run " + dir.string() + " --no-static-mask -o " + (dir / "out").string() + " -q");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("f2.png"), std::string::npos) << r.err;
+  std::ifstream trajectory(dir / "out" / "trajectory.txt");
+  int lines = 0;
+  for (std::string line; std::getline(trajectory, line);) lines += !line.empty() && line[0] != '#';
+  EXPECT_EQ(lines, 3);
+}
+
+TEST(Cli, EvalRejectsNaNPoses) {
+  const fs::path dir = matchloc::testing::temp_dir("cli-nan");
+  write_file(dir / "gt.txt", "0 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n");
+  write_file(dir / "pred.txt", "0 0 0 0 0 0 0 1\n1 nan 0 0 0 0 0 1\n");
+  expect_bad_input(
+      run_cli("eval --gt " + (dir / "gt.txt").string() + " --pred " + (dir / "pred.txt").string()),
+      "pred.txt");
+  expect_bad_input(run_cli("eval --gt " + (dir / "missing.txt").string() + " --pred " +
+                           (dir / "pred.txt").string()),
+                   "missing.txt");
+}
+
+TEST(Cli, EvalJsonCarriesTheChallengeMetric) {
+  const fs::path dir = matchloc::testing::temp_dir("cli-eval");
+  write_file(dir / "gt.txt", "0 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n2 2 0 0 0 0 0 1\n");
+  // The last pose is 0.5 m off along y: one of the two pairs has |t_E| = 0.5 m.
+  write_file(dir / "pred.txt", "0 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n2 2 0.5 0 0 0 0 1\n");
+  const auto eval_json = [&](const std::string& pred) {
+    const CliResult r = run_cli("eval --json --gt " + (dir / "gt.txt").string() + " --pred " +
+                                (dir / pred).string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  const nlohmann::json same = eval_json("gt.txt");
+  EXPECT_LT(same["challenge"]["rotation_rad"].get<double>(), 1e-12);
+  EXPECT_LT(same["challenge"]["translation_m"].get<double>(), 1e-12);
+  const nlohmann::json off = eval_json("pred.txt");
+  EXPECT_NEAR(off["challenge"]["translation_m"].get<double>(), 0.25, 1e-9);
+  EXPECT_LT(off["challenge"]["rotation_rad"].get<double>(), 1e-12);
+}
+
+}  // namespace

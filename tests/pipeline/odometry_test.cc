@@ -1,0 +1,116 @@
+// Stage 1 end to end: the synthetic sequence and KITTI 07 at 1 Hz, rotation error under bounds.
+#include "pipeline/odometry.h"
+
+#include <gtest/gtest.h>
+
+#include "eval/metrics.h"
+#include "io/sequence.h"
+#include "pipeline/run_output.h"
+#include "support/shared_data.h"
+#include "synth/synth.h"
+
+namespace matchloc {
+namespace {
+
+std::vector<Pose> truth_at_used_frames(const io::Sequence& sequence, const OdometryResult& r) {
+  std::vector<Pose> truth;
+  for (std::size_t i : r.frame_index) truth.push_back((*sequence.ground_truth)[i]);
+  return truth;
+}
+
+// Mean rotation error over the pairs that the geometry could solve (not gaps or no-overlap
+// pairs, whose rotation is the paper's pi heuristic).
+double mean_rotation_error_of_solved_pairs(const io::Sequence& sequence, const OdometryResult& r,
+                                           int& solved) {
+  double sum = 0;
+  solved = 0;
+  for (const PairReport& pair : r.pairs) {
+    if (pair.gap || pair.geometry.path != PosePath::essential) continue;
+    const Pose& gt_a = (*sequence.ground_truth)[pair.from];
+    const Pose& gt_b = (*sequence.ground_truth)[pair.to];
+    const Pose gt_rel = gt_b.inverse() * gt_a;
+    sum += rotation_angle(pair.geometry.pose.R.transpose() * gt_rel.R);
+    ++solved;
+  }
+  return solved ? sum / solved : 0;
+}
+
+TEST(Odometry, SyntheticSequenceEndToEnd) {
+  synth::SynthOptions options;
+  options.seed = 3;
+  options.frames = 16;
+  options.width = 480;
+  options.height = 360;
+  const auto dir = testing::temp_dir("odometry-synth");
+  synth::write_sequence(dir.string(), options);
+  const std::vector<io::Sequence> sequences = io::read_sequences(dir.string(), {});
+  ASSERT_EQ(sequences.size(), 1u);
+  const io::Sequence& sequence = sequences[0];
+
+  const OdometryResult result = run_odometry(sequence, OdometryOptions{});
+  ASSERT_EQ(result.trajectory.size(), sequence.frames.size());
+  // The detector finds the hood (about a sixth of the image) and nothing like the whole image.
+  EXPECT_GT(result.static_fraction, 0.05);
+  EXPECT_LT(result.static_fraction, 0.35);
+  int solved = 0;
+  const double solved_error = mean_rotation_error_of_solved_pairs(sequence, result, solved);
+  EXPECT_GE(solved, 10);
+  EXPECT_LT(solved_error, 0.01) << "rad";
+  // The challenge metric over all pairs stays bounded even with gaps and the u-turn in it.
+  const eval::ChallengeErrors errors =
+      eval::challenge_errors(truth_at_used_frames(sequence, result), result.trajectory.poses);
+  EXPECT_LT(errors.rotation_rad, 0.3);
+}
+
+TEST(Odometry, Kitti07OneHertzEndToEnd) {
+  MATCHLOC_REQUIRE_SHARED("data/kitti/sequences/07/image_0/000000.png");
+  io::ReadOptions read;
+  read.every = 10;
+  read.phase = 0;
+  const std::vector<io::Sequence> sequences =
+      io::read_sequences(testing::shared_path("data/kitti/sequences/07").string(), read);
+  ASSERT_EQ(sequences.size(), 1u);
+  const io::Sequence& sequence = sequences[0];
+  ASSERT_EQ(sequence.frames.size(), 16u);
+
+  OdometryOptions options;
+  options.pose.speed_mps = 6.08;
+  const OdometryResult result = run_odometry(sequence, options);
+  ASSERT_EQ(result.pairs.size(), 15u);
+  EXPECT_LT(result.static_fraction, 0.02);
+  const eval::ChallengeErrors errors =
+      eval::challenge_errors(truth_at_used_frames(sequence, result), result.trajectory.poses);
+  // Plain OpenCV SIFT + RANSAC: mean 0.0032 rad over all 150 pairs; phase 0 is 15 of them.
+  EXPECT_LT(errors.rotation_rad, 0.006);
+  EXPECT_LT(errors.translation_m, 3.0);
+  for (const PairReport& pair : result.pairs) {
+    EXPECT_EQ(pair.geometry.path, PosePath::essential) << pair.from << "->" << pair.to;
+    EXPECT_GE(pair.geometry.inliers, 50);
+  }
+}
+
+TEST(RunOutput, WritesTrajectoryReportPlotAndMetrics) {
+  synth::SynthOptions options;
+  options.seed = 5;
+  options.frames = 6;
+  options.width = 320;
+  options.height = 240;
+  options.write_flow = false;
+  const auto dir = testing::temp_dir("run-output");
+  synth::write_sequence((dir / "seq").string(), options);
+
+  RunRequest request;
+  request.input = (dir / "seq").string();
+  request.out_dir = (dir / "out").string();
+  request.quiet = true;
+  const RunSummary summary = run_to_folder(request);
+  EXPECT_EQ(summary.pairs, 5u);
+  EXPECT_FALSE(summary.metrics_table.empty());
+  for (const char* name :
+       {"trajectory.txt", "groundtruth.txt", "report.json", "metrics.json", "trajectory.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / "out" / name)) << name;
+  }
+}
+
+}  // namespace
+}  // namespace matchloc
