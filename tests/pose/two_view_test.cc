@@ -141,6 +141,43 @@ TEST(TwoView, MatchesWithoutCommonGeometryAreDegenerate) {
   EXPECT_NEAR(rotation_angle(result.pose.R), kPi, 1e-9);  // the same heuristic pose
 }
 
+TEST(TwoView, AStopGivesThePureRotationAndNoTranslation) {
+  // The camera turned by 3 degrees without moving: the rays of every match are related by R.
+  const Camera camera = kitti_camera();
+  const Eigen::Matrix3d R = rotation_about(Eigen::Vector3d(0.1, 1, 0), 0.05);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(100, 1100), v(20, 350);
+  std::normal_distribution<double> noise(0, 0.3);
+  std::vector<Match> matches;
+  while (matches.size() < 200) {
+    const Eigen::Vector3d ray((u(rng) - camera.cx) / camera.fx, (v(rng) - camera.cy) / camera.fy,
+                              1);
+    const Eigen::Vector3d turned = R * ray;
+    const cv::Point2f b(camera.fx * turned.x() / turned.z() + camera.cx + noise(rng),
+                        camera.fy * turned.y() / turned.z() + camera.cy + noise(rng));
+    matches.push_back({{static_cast<float>(camera.fx * ray.x() + camera.cx),
+                        static_cast<float>(camera.fy * ray.y() + camera.cy)},
+                       b,
+                       1.f});
+  }
+  PoseOptions options;
+  options.speed_mps = 10;  // the speed heuristic must not move a car that stands still
+  const TwoViewResult result = estimate_two_view(matches, camera, 1.0, options);
+  EXPECT_EQ(result.path, PosePath::stationary);
+  EXPECT_LT(rotation_error(result.pose.R, R), 1e-3);
+  EXPECT_EQ(result.pose.t.norm(), 0.0);
+}
+
+TEST(TwoView, AMovingCameraIsNotStationary) {
+  // Points 5-60 m away and a metre-scale forward motion give parallax well above 1.5 px.
+  for (unsigned seed = 0; seed < 10; ++seed) {
+    const auto pair = clean_pair(seed);
+    EXPECT_EQ(estimate_two_view(pair.matches, kitti_camera(), 1.0, PoseOptions{}).path,
+              PosePath::essential)
+        << seed;
+  }
+}
+
 TEST(TwoView, UndistortsWithTheCameraDistortion) {
   Camera camera = kitti_camera();
   camera.dist = {-0.3, 0.1, 0.0, 0.0, 0.0};  // about 100 px at the image corners
