@@ -5,19 +5,12 @@
 #include <limits>
 
 #include "core/error.h"
+#include "support/cameras.h"
 
 namespace matchloc {
 namespace {
 
-Camera kitti_camera() {
-  Camera c;
-  c.fx = c.fy = 707.0912;
-  c.cx = 601.8873;
-  c.cy = 183.1104;
-  c.width = 1226;
-  c.height = 370;
-  return c;
-}
+using testing::kitti_camera;
 
 TEST(Camera, ValidCameraPasses) { EXPECT_NO_THROW(kitti_camera().validate("calib.txt")); }
 

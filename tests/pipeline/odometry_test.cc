@@ -35,14 +35,22 @@ double mean_rotation_error_of_solved_pairs(const io::Sequence& sequence, const O
   return solved ? sum / solved : 0;
 }
 
-TEST(Odometry, SyntheticSequenceEndToEnd) {
+// A small synthetic sequence, without the flow files the refiner needs and these tests do not.
+std::filesystem::path write_synthetic(const std::string& name, std::uint64_t seed, int frames,
+                                      int width, int height) {
   synth::SynthOptions options;
-  options.seed = 3;
-  options.frames = 16;
-  options.width = 480;
-  options.height = 360;
-  const auto dir = testing::temp_dir("odometry-synth");
+  options.seed = seed;
+  options.frames = frames;
+  options.width = width;
+  options.height = height;
+  options.write_flow = false;
+  const auto dir = testing::temp_dir(name) / "sequence";
   synth::write_sequence(dir.string(), options);
+  return dir;
+}
+
+TEST(Odometry, SyntheticSequenceEndToEnd) {
+  const auto dir = write_synthetic("odometry-synth", 3, 16, 480, 360);
   const std::vector<io::Sequence> sequences = io::read_sequences(dir.string(), {});
   ASSERT_EQ(sequences.size(), 1u);
   const io::Sequence& sequence = sequences[0];
@@ -90,25 +98,17 @@ TEST(Odometry, Kitti07OneHertzEndToEnd) {
 }
 
 TEST(RunOutput, WritesTrajectoryReportPlotAndMetrics) {
-  synth::SynthOptions options;
-  options.seed = 5;
-  options.frames = 6;
-  options.width = 320;
-  options.height = 240;
-  options.write_flow = false;
-  const auto dir = testing::temp_dir("run-output");
-  synth::write_sequence((dir / "seq").string(), options);
-
+  const auto dir = write_synthetic("run-output", 5, 6, 320, 240);
   RunRequest request;
-  request.input = (dir / "seq").string();
-  request.out_dir = (dir / "out").string();
+  request.input = dir.string();
+  request.out_dir = (dir.parent_path() / "out").string();
   request.quiet = true;
   const RunSummary summary = run_to_folder(request);
   EXPECT_EQ(summary.pairs, 5u);
   EXPECT_FALSE(summary.metrics_table.empty());
   for (const char* name :
        {"trajectory.txt", "groundtruth.txt", "report.json", "metrics.json", "trajectory.png"}) {
-    EXPECT_TRUE(std::filesystem::exists(dir / "out" / name)) << name;
+    EXPECT_TRUE(std::filesystem::exists(dir.parent_path() / "out" / name)) << name;
   }
 }
 

@@ -24,16 +24,6 @@ bool inside(const Camera& camera, cv::Point2f p) {
 
 }  // namespace
 
-Camera kitti_camera() {
-  Camera camera;
-  camera.fx = camera.fy = 707.0912;
-  camera.cx = 601.8873;
-  camera.cy = 183.1104;
-  camera.width = 1226;
-  camera.height = 370;
-  return camera;
-}
-
 SyntheticPair make_pair(const Camera& camera, const SceneSpec& spec, std::mt19937& rng) {
   std::uniform_real_distribution<double> unit(0, 1), yaw(-0.5, 0.5), small(-0.03, 0.03);
   std::normal_distribution<double> noise(0, 1);

@@ -7,11 +7,9 @@
 #include "core/camera.h"
 #include "core/pose.h"
 #include "matching/matcher.h"
+#include "support/cameras.h"
 
 namespace matchloc::testing {
-
-// The KITTI 07 camera (1226 x 370), no distortion.
-Camera kitti_camera();
 
 struct SyntheticPair {
   Pose b_from_a;               // translation of unit length
