@@ -128,6 +128,17 @@ TEST(Cli, CorruptImageInsideARunIsSkippedWithAWarning) {
   EXPECT_EQ(lines, 3);
 }
 
+TEST(Cli, MaskOfTheWrongSizeAndCropOutsideTheImageAreBadInput) {
+  const fs::path dir = make_folder("cli-mask");
+  cv::imwrite((dir / "mask.png").string(), cv::Mat(10, 10, CV_8U, cv::Scalar(255)));
+  const std::string run = "run " + dir.string() + " -q -o " + (dir / "out").string();
+  expect_bad_input(run_cli(run + " --mask " + (dir / "mask.png").string()), "mask.png");
+  expect_bad_input(run_cli(run + " --crop 500 500 10 10"), "--crop");
+  cv::imwrite((dir / "mask.png").string(), cv::Mat(120, 160, CV_8U, cv::Scalar(255)));
+  EXPECT_EQ(
+      run_cli(run + " --mask " + (dir / "mask.png").string() + " --crop 0 0 120 100").exit_code, 0);
+}
+
 TEST(Cli, EvalRejectsNaNPoses) {
   const fs::path dir = matchloc::testing::temp_dir("cli-nan");
   write_file(dir / "gt.txt", "0 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n");
