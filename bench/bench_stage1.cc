@@ -23,6 +23,7 @@
 #include "io/sequence.h"
 #include "matching/allocator.h"
 #include "matching/matcher.h"
+#include "matching/threads.h"
 #include "pose/two_view.h"
 
 namespace {
@@ -173,7 +174,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 150));
   app.add_option("--matchers", matchers, "matchers to compare")->delimiter(',');
   app.add_option("--method", method, "ransac, magsac or gc-ransac");
-  app.add_option("--threads", threads, "cv::setNumThreads");
+  app.add_option("--threads", threads, "OpenCV and BLAS threads");
   app.add_option("--max-features", settings.matcher.max_features);
   app.add_option("--min-confidence", settings.pose.min_confidence);
   app.add_option("--threshold", settings.pose.threshold_px, "RANSAC threshold, px");
@@ -186,7 +187,7 @@ int main(int argc, char** argv) {
   try {
     settings.pose.method = parse_robust_method(method);
     settings.pose.refine = !no_refine;
-    cv::setNumThreads(threads);
+    matchloc::set_thread_count(threads);
     const bool reuse = keep_freed_memory_for_reuse();
     const io::Sequence kitti = read_kitti(settings.data);
     if (static_cast<int>(kitti.frames.size()) < settings.pairs + kStep)

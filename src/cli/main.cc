@@ -1,10 +1,10 @@
 #include <iostream>
-#include <opencv2/core/utility.hpp>
 #include <thread>
 
 #include "cli/commands.h"
 #include "core/error.h"
 #include "matching/allocator.h"
+#include "matching/threads.h"
 
 int main(int argc, char** argv) {
   matchloc::keep_freed_memory_for_reuse();
@@ -12,7 +12,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "matchloc 0.1.0");
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option("--threads", threads, "Worker threads for OpenCV")
+  app.add_option("--threads", threads, "Worker threads (OpenCV and BLAS)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   matchloc::cli::add_run_command(app);
@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   matchloc::cli::add_synth_command(app);
   matchloc::cli::add_demo_command(app);
   // Thread counts are set before any subcommand runs, never left to library defaults.
-  app.parse_complete_callback([&threads] { cv::setNumThreads(threads); });
+  app.parse_complete_callback([&threads] { matchloc::set_thread_count(threads); });
 
   try {
     app.parse(argc, argv);
