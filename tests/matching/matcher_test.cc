@@ -138,7 +138,9 @@ TEST(Dis, FollowsALargeShiftAsInATurn) {
 }
 
 TEST(Allocator, KeepsFreedMemoryWithGlibc) {
-#if defined(__GLIBC__)
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "skipped: AddressSanitizer replaces malloc, so mallopt has no effect";
+#elif defined(__GLIBC__)
   EXPECT_TRUE(keep_freed_memory_for_reuse());
 #else
   EXPECT_FALSE(keep_freed_memory_for_reuse());
