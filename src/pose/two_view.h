@@ -29,7 +29,7 @@ struct PoseOptions {
   bool refine = true;
   float min_confidence = 0.5f;     // a match counts as confident at or above this
   int min_confident_matches = 30;  // fewer: the pair has no overlap, use the rotation heuristic
-  int min_inliers = 15;            // fewer after estimation: the geometry is degenerate
+  int min_inliers = 8;             // fewer after estimation: the geometry is degenerate
   // Translation magnitude: fixed_translation_m, or speed_mps * dt when speed_mps > 0.
   double fixed_translation_m = 10.0;
   double speed_mps = 0.0;
