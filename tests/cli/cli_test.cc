@@ -82,7 +82,7 @@ TEST(Cli, UsageErrorsExitTwo) {
 }
 
 TEST(Cli, MissingInputNamesThePath) {
-  expect_bad_input(run_cli("run /nonexistent/drive -o /tmp/x -q"), "/nonexistent/drive");
+  expect_bad_input(run_cli("run /nonexistent/drive -o /nonexistent/out -q"), "/nonexistent/drive");
 }
 
 TEST(Cli, EmptyFolderIsBadInput) {

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <unistd.h>
 
 namespace matchloc::testing {
 
@@ -19,9 +20,11 @@ inline std::filesystem::path shared_path(const std::string& relative) {
   return shared_dir() / relative;
 }
 
-// A fresh, empty temporary folder for one test.
+// A fresh, empty temporary folder for one test. ctest runs each test in its own process, several
+// at a time, so the process id keeps tests that share a name apart.
 inline std::filesystem::path temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("matchloc-test-" + name);
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("matchloc-test-" + name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
