@@ -24,6 +24,18 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
+# The learned matchers and optical flow (src/deep) run on LibTorch; everything else builds and
+# tests without it.
+option(MATCHLOC_WITH_TORCH "Build the learned matchers and optical flow (LibTorch)" ON)
+if(MATCHLOC_WITH_TORCH)
+  find_package(Torch QUIET)
+  if(NOT Torch_FOUND)
+    message(FATAL_ERROR "LibTorch was not found: install it with scripts/install-deps.sh "
+                        "(Debian's libtorch-dev), or configure with -DMATCHLOC_WITH_TORCH=OFF "
+                        "to build without the learned matchers")
+  endif()
+endif()
+
 add_subdirectory(src)
 
 if(MATCHLOC_BUILD_TESTS)

@@ -22,8 +22,8 @@
 #include "io/image.h"
 #include "io/sequence.h"
 #include "matching/allocator.h"
-#include "matching/matcher.h"
-#include "matching/threads.h"
+#include "matchers/factory.h"
+#include "matchers/factory.h"
 #include "pose/two_view.h"
 
 namespace {
@@ -187,7 +187,7 @@ int main(int argc, char** argv) {
   try {
     settings.pose.method = parse_robust_method(method);
     settings.pose.refine = !no_refine;
-    matchloc::set_thread_count(threads);
+    matchloc::configure_threads(threads);
     const bool reuse = keep_freed_memory_for_reuse();
     const io::Sequence kitti = read_kitti(settings.data);
     if (static_cast<int>(kitti.frames.size()) < settings.pairs + kStep)

@@ -6,8 +6,11 @@ packages=(
   build-essential cmake pkg-config
   libopencv-dev libeigen3-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  # LibTorch falls back to the reference BLAS (~3.6 GFLOP/s) without it (~95 GFLOP/s with).
-  libopenblas0-pthread
+  # The learned matchers and flow (src/deep) run on LibTorch, which falls back to the reference
+  # BLAS (~3.6 GFLOP/s) without OpenBLAS (~95 GFLOP/s with).
+  libtorch-dev libopenblas0-pthread
+  # tools/convert_weights.py turns official .pth/.ckpt checkpoints into safetensors.
+  python3-torch python3-numpy
 )
 
 missing=()

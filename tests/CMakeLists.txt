@@ -14,7 +14,11 @@ target_include_directories(matchloc_test_support INTERFACE ${CMAKE_CURRENT_SOURC
 target_compile_definitions(matchloc_test_support INTERFACE
   MATCHLOC_SHARED_DIR="${MATCHLOC_SHARED_DIR}")
 
-foreach(layer core io synth matching pose eval pipeline cli)
+set(layers core io synth matching pose eval pipeline cli tools)
+if(MATCHLOC_WITH_TORCH)
+  list(APPEND layers deep)
+endif()
+foreach(layer ${layers})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
   endif()

@@ -4,7 +4,7 @@
 #include "cli/commands.h"
 #include "core/error.h"
 #include "matching/allocator.h"
-#include "matching/threads.h"
+#include "matchers/factory.h"
 
 int main(int argc, char** argv) {
   matchloc::keep_freed_memory_for_reuse();
@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   matchloc::cli::add_synth_command(app);
   matchloc::cli::add_demo_command(app);
   // Thread counts are set before any subcommand runs, never left to library defaults.
-  app.parse_complete_callback([&threads] { matchloc::set_thread_count(threads); });
+  app.parse_complete_callback([&threads] { matchloc::configure_threads(threads); });
 
   try {
     app.parse(argc, argv);

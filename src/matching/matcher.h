@@ -1,4 +1,4 @@
-// matching: the Matcher interface, its factory by name and the classical OpenCV matchers
+// matching: the Matcher interface and the classical OpenCV matchers
 // (sift, orb, akaze: ratio test and mutual check; dis: dense DIS optical flow on a grid).
 //
 // Threads: the matchers use OpenCV's parallel loops, whose thread count the caller fixes once
@@ -40,25 +40,5 @@ class Matcher {
   // a and b must come from this matcher's prepare (std::invalid_argument otherwise).
   virtual std::vector<Match> match(const FrameFeatures& a, const FrameFeatures& b) const = 0;
 };
-
-struct MatcherOptions {
-  // Keypoints per image for sift (default 8000) and orb (default 3000); 0: the default. akaze
-  // keeps what its detector threshold gives (about 1500 on KITTI).
-  int max_features = 0;
-  float ratio = 0.8f;           // Lowe's ratio test: best / second-best distance below this
-  bool mutual = true;           // keep only mutual nearest neighbours
-  int dense_grid_step = 8;      // dis: sample the flow every N pixels
-  float fb_tolerance_px = 1.f;  // dis: forward-backward error giving confidence 0.5
-};
-
-// "sift", "orb", "akaze", "dis". Throws InputError for an unknown name, listing the known ones.
-//
-// Confidence of a match, 0.5 where a match becomes as likely right as wrong: sparse matchers give
-// 1 - 0.5 (d1 / d2) / ratio (d1, d2: distances to the best and second-best descriptor of the
-// other image), i.e. 0.5 at the ratio test's limit (Lowe chose 0.8 where the densities of right
-// and wrong matches cross) and 1 for a unique match; dis gives 1 / (1 + (e / fb_tolerance_px)^2)
-// for a forward-backward error of e pixels.
-std::unique_ptr<Matcher> make_matcher(const std::string& name, const MatcherOptions& options = {});
-std::vector<std::string> matcher_names();
 
 }  // namespace matchloc

@@ -5,4 +5,4 @@ matchloc_library(matchloc_static_mask
 
 matchloc_library(matchloc_pipeline
   SOURCES odometry.cc progress.cc run_output.cc
-  DEPS matchloc_static_mask matchloc_io matchloc_matching matchloc_pose matchloc_eval)
+  DEPS matchloc_static_mask matchloc_io matchloc_matchers matchloc_pose matchloc_eval)

@@ -10,7 +10,7 @@
 
 #include "core/trajectory.h"
 #include "io/sequence.h"
-#include "matching/matcher.h"
+#include "matchers/factory.h"
 #include "pose/two_view.h"
 
 namespace matchloc {

@@ -1,4 +1,4 @@
-#include "matching/matcher.h"
+#include "matchers/factory.h"
 
 #include <gtest/gtest.h>
 

@@ -5,6 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "matchers/factory.h"
 #include "pose/two_view.h"
 #include "support/shared_data.h"
 #include "synthetic_views.h"

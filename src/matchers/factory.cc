@@ -2,9 +2,13 @@
 #include <utility>
 
 #include "core/error.h"
+#ifdef MATCHLOC_WITH_TORCH
+#include "deep/runtime.h"
+#endif
+#include "matchers/factory.h"
 #include "matching/dis_matcher.h"
-#include "matching/matcher.h"
 #include "matching/sparse_matcher.h"
+#include "matching/threads.h"
 
 namespace matchloc {
 namespace {
@@ -73,6 +77,13 @@ std::unique_ptr<Matcher> make_matcher(const std::string& name, const MatcherOpti
   std::string known;
   for (const std::string& n : matcher_names()) known += (known.empty() ? "" : ", ") + n;
   throw InputError("--matcher", "unknown matcher '" + name + "' (known: " + known + ")");
+}
+
+void configure_threads(int threads) {
+  set_thread_count(threads);
+#ifdef MATCHLOC_WITH_TORCH
+  deep::set_torch_threads(threads);
+#endif
 }
 
 }  // namespace matchloc

@@ -1,0 +1,43 @@
+// matchers: every matcher and flow estimator by name, the classical ones of matching/ and the
+// learned ones of deep/ (LibTorch), and one call that sets the threads they all run on.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "matching/matcher.h"
+
+namespace matchloc {
+
+struct MatcherOptions {
+  // Keypoints per image for sift (default 8000) and orb (default 3000); 0: the default. akaze
+  // keeps what its detector threshold gives (about 1500 on KITTI).
+  int max_features = 0;
+  float ratio = 0.8f;           // Lowe's ratio test: best / second-best distance below this
+  bool mutual = true;           // keep only mutual nearest neighbours
+  int dense_grid_step = 8;      // dis: sample the flow every N pixels
+  float fb_tolerance_px = 1.f;  // dis, raft: forward-backward error giving confidence 0.5
+
+  // Learned matchers (deep/). The weights file (.safetensors, see tools/convert_weights.py);
+  // empty: the model's own file under $MATCHLOC_MODELS, else ../shared/models.
+  std::string weights;
+  std::string device = "cpu";  // "cpu", or "cuda" where LibTorch was built with CUDA
+  bool refine = true;          // loftr-coarse: sub-pixel refinement of the 16-pixel cells
+  int flow_iterations = 12;    // raft: update iterations
+};
+
+// "sift", "orb", "akaze", "dis". Throws InputError for an unknown name, listing the known ones.
+//
+// Confidence of a match, 0.5 where a match becomes as likely right as wrong: sparse matchers give
+// 1 - 0.5 (d1 / d2) / ratio (d1, d2: distances to the best and second-best descriptor of the
+// other image), i.e. 0.5 at the ratio test's limit (Lowe chose 0.8 where the densities of right
+// and wrong matches cross) and 1 for a unique match; dis gives 1 / (1 + (e / fb_tolerance_px)^2)
+// for a forward-backward error of e pixels.
+std::unique_ptr<Matcher> make_matcher(const std::string& name, const MatcherOptions& options = {});
+std::vector<std::string> matcher_names();
+
+// Sets the worker threads of OpenCV, the BLAS library and LibTorch (see matching/threads.h).
+void configure_threads(int threads);
+
+}  // namespace matchloc
