@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -104,14 +106,15 @@ TEST(MutualNearest, EqualsBruteForce) {
   const torch::Tensor b = torch::nn::functional::normalize(
       torch::randn({250, 16}), torch::nn::functional::NormalizeFuncOptions().dim(1));
   const torch::Tensor s = torch::mm(a, b.t());
-  std::set<std::pair<int64_t, int64_t>> expected;
+  using Pairs = std::set<std::pair<int64_t, int64_t>>;
+  Pairs expected;
   for (int64_t i = 0; i < a.size(0); ++i) {
     const int64_t j = s[i].argmax().item<int64_t>();
     if (s.select(1, j).argmax().item<int64_t>() == i && s[i][j].item<float>() >= 0.3f)
       expected.insert({i, j});
   }
   const auto found = mutual_nearest_indices(a, b, 0.3f);
-  EXPECT_EQ(std::set<std::pair<int64_t, int64_t>>(found.begin(), found.end()), expected);
+  EXPECT_EQ(Pairs(found.begin(), found.end()), expected);
   EXPECT_GT(expected.size(), 10u);
   EXPECT_TRUE(mutual_nearest_indices(a, b.slice(0, 0, 0), -1.f).empty());
 }
