@@ -4,3 +4,15 @@ target_link_libraries(bench_stage1 PRIVATE matchloc_pose matchloc_matchers match
 target_compile_definitions(bench_stage1 PRIVATE MATCHLOC_SHARED_DIR="${MATCHLOC_SHARED_DIR}")
 matchloc_set_warnings(bench_stage1)
 set_target_properties(bench_stage1 PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(bench_matchers bench_matchers.cc pair_sets.cc)
+target_link_libraries(bench_matchers PRIVATE matchloc_pose matchloc_matchers matchloc_eval
+  matchloc_io nlohmann_json::nlohmann_json CLI11::CLI11)
+target_compile_definitions(bench_matchers PRIVATE MATCHLOC_SHARED_DIR="${MATCHLOC_SHARED_DIR}")
+if(MATCHLOC_WITH_TORCH)
+  # deep/runtime.h only (plain C++): the OpenMP wait policy is set before LibTorch loads.
+  target_link_libraries(bench_matchers PRIVATE matchloc_deep)
+  target_compile_definitions(bench_matchers PRIVATE MATCHLOC_WITH_TORCH)
+endif()
+matchloc_set_warnings(bench_matchers)
+set_target_properties(bench_matchers PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
