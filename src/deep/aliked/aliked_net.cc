@@ -1,0 +1,388 @@
+#include "deep/aliked/aliked_net.h"
+
+#include <chrono>
+#include <map>
+
+#include "core/error.h"
+
+namespace matchloc::deep::aliked {
+namespace {
+
+namespace F = torch::nn::functional;
+using torch::indexing::Slice;
+
+constexpr int64_t kSamplePoints = 16;  // SDDH M
+constexpr int64_t kNmsRadius = 2;
+constexpr double kSoftArgmaxTemperature = 0.1;
+constexpr double kBatchNormEps = 1e-5;
+
+struct Channels {
+  int64_t c1, c2, c3, c4, dim;
+};
+
+Channels channels_of(const std::string& variant) {
+  static const std::map<std::string, Channels> known = {{"t16", {8, 16, 32, 64, 64}},
+                                                        {"n16", {16, 32, 64, 128, 128}}};
+  const auto found = known.find(variant);
+  if (found == known.end())
+    throw InputError("aliked", "unknown variant '" + variant + "' (known: t16, n16)");
+  return found->second;
+}
+
+// Adds the seconds from construction to destruction to *total, when total is given.
+class Stopwatch {
+ public:
+  explicit Stopwatch(double* total) : total_(total), start_(std::chrono::steady_clock::now()) {}
+  ~Stopwatch() {
+    if (total_)
+      *total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  Stopwatch(const Stopwatch&) = delete;
+  Stopwatch& operator=(const Stopwatch&) = delete;
+
+ private:
+  double* total_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+double* field(StageTimes* times, double StageTimes::*member) {
+  return times ? &(times->*member) : nullptr;
+}
+
+// SELU in place on a fresh tensor (the original's gate is nn.SELU(inplace=True)).
+torch::Tensor gate(torch::Tensor x) { return torch::selu_(x); }
+
+torch::Tensor moved(const torch::Tensor& tensor, const torch::Device& device) {
+  return tensor.defined() ? tensor.to(device) : tensor;
+}
+
+// (W - 1, H - 1) of the align_corners frame, as float.
+torch::Tensor align_corners_extent(int64_t width, int64_t height, const torch::Device& device) {
+  return torch::tensor({static_cast<float>(width - 1), static_cast<float>(height - 1)},
+                       torch::TensorOptions().device(device));
+}
+
+torch::Tensor max_pool(const torch::Tensor& x) {
+  return torch::max_pool2d(x, 2 * kNmsRadius + 1, 1, kNmsRadius);
+}
+
+// simple_nms of the original: local maxima of the 5x5 window, then twice: drop the
+// neighbourhood of the kept maxima and add the maxima of what is left outside it.
+torch::Tensor non_maximum_suppression(const torch::Tensor& scores) {
+  const torch::Tensor zeros = torch::zeros_like(scores);
+  torch::Tensor is_max = scores == max_pool(scores);
+  for (int round = 0; round < 2; ++round) {
+    const torch::Tensor suppressed = max_pool(is_max.to(torch::kFloat32)) > 0;
+    const torch::Tensor rest = torch::where(suppressed, zeros, scores);
+    is_max = is_max | ((rest == max_pool(rest)) & ~suppressed);
+  }
+  return torch::where(is_max, scores, zeros);
+}
+
+// The flat indices (row-major in the H x W map) of the selected NMS peaks.
+torch::Tensor select_peaks(const torch::Tensor& nms, const torch::Tensor& scores,
+                           const DetectionOptions& options) {
+  const torch::Tensor flat = nms.reshape(-1);
+  if (options.top_k > 0) return std::get<1>(flat.topk(std::min(options.top_k, flat.numel())));
+  torch::Tensor peaks = flat > options.score_threshold;
+  // The original falls back to the mean score when no peak passes the threshold.
+  if (!peaks.any().item<bool>()) peaks = flat > scores.mean();
+  torch::Tensor indices = peaks.nonzero().select(1, 0);
+  if (indices.numel() > options.max_keypoints) {
+    const torch::Tensor order = std::get<1>(flat.index({indices}).sort(-1, true));
+    indices = indices.index({order.index({Slice(0, options.max_keypoints)})});
+  }
+  return indices;
+}
+
+}  // namespace
+
+torch::Tensor deform_conv3x3(const torch::Tensor& x, const torch::Tensor& offset,
+                             const torch::Tensor& weight, const torch::Tensor& bias) {
+  const int64_t batch = x.size(0), in = x.size(1), h = x.size(2), w = x.size(3);
+  const int64_t out = weight.size(0);
+  TORCH_CHECK(offset.sizes() == torch::IntArrayRef({batch, 18, h, w}), "deform_conv3x3: offset");
+  TORCH_CHECK(weight.sizes() == torch::IntArrayRef({out, in, 3, 3}), "deform_conv3x3: weight");
+  const auto options = x.options();
+  // Sampling positions of the nine taps: tap k = 3 ky + kx of output pixel (i, j) reads input
+  // (i - 1 + ky + dy, j - 1 + kx + dx).
+  const torch::Tensor taps = torch::arange(-1, 2, options);
+  const torch::Tensor rows = torch::arange(h, options).view({1, 1, h, 1});
+  const torch::Tensor cols = torch::arange(w, options).view({1, 1, 1, w});
+  const torch::Tensor tap_y = taps.repeat_interleave(3).view({1, 9, 1, 1});
+  const torch::Tensor tap_x = taps.repeat({3}).view({1, 9, 1, 1});
+  const torch::Tensor yx = offset.view({batch, 9, 2, h, w});
+  const torch::Tensor y = yx.select(2, 0) + (rows + tap_y);
+  const torch::Tensor x_pos = yx.select(2, 1) + (cols + tap_x);
+  // Bilinear sampling as four gathers (one per corner) of every channel at the same flat indices,
+  // each corner weighted by its bilinear weight, or zero where it lies outside the map (which
+  // makes every sample a pixel or more outside zero, as torchvision's). The samples form the
+  // column matrix [B, Cin * 9, h * w] of an im2col, rows in the weight's (cin, ky, kx) order.
+  const torch::Tensor y0 = y.floor(), x0 = x_pos.floor();
+  const torch::Tensor fy = y - y0, fx = x_pos - x0;
+  const torch::Tensor map = x.reshape({batch, in, h * w});
+  torch::Tensor columns = torch::zeros({batch, in, 9 * h * w}, options);
+  for (int dy = 0; dy < 2; ++dy) {
+    const torch::Tensor yy = y0 + dy;
+    const torch::Tensor row_weight = (dy ? fy : 1 - fy) * ((yy >= 0) & (yy <= h - 1));
+    const torch::Tensor row_start = yy.clamp(0, h - 1) * w;
+    for (int dx = 0; dx < 2; ++dx) {
+      const torch::Tensor xx = x0 + dx;
+      const torch::Tensor weight_of_corner =
+          (row_weight * (dx ? fx : 1 - fx) * ((xx >= 0) & (xx <= w - 1))).view({batch, 1, -1});
+      const torch::Tensor index =
+          (row_start + xx.clamp(0, w - 1)).to(torch::kLong).view({batch, 1, -1});
+      columns.addcmul_(map.gather(2, index.expand({batch, in, 9 * h * w})), weight_of_corner);
+    }
+  }
+  columns = columns.view({batch, in * 9, h * w});
+  torch::Tensor result = torch::matmul(weight.reshape({out, in * 9}), columns);
+  if (bias.defined()) result.add_(bias.view({1, out, 1}));
+  return result.view({batch, out, h, w});
+}
+
+torch::Tensor AlikedNet::EncoderConv::operator()(const torch::Tensor& x, StageTimes* times) const {
+  if (!offset.weight.defined()) return conv(x);
+  Stopwatch watch(field(times, &StageTimes::deformable));
+  const double limit = std::max(x.size(2), x.size(3)) / 4.0;
+  return deform_conv3x3(x, offset(x).clamp_(-limit, limit), conv.weight, conv.bias);
+}
+
+torch::Tensor AlikedNet::ResBlock::operator()(const torch::Tensor& x, StageTimes* times) const {
+  torch::Tensor out = conv2(gate(conv1(x, times)), times);
+  return gate(out.add_(downsample(x)));
+}
+
+AlikedNet::EncoderConv AlikedNet::load_encoder_conv(Weights& weights, const std::string& block,
+                                                    int index, int64_t in, int64_t out,
+                                                    bool deformable) const {
+  const std::string name = block + ".conv" + std::to_string(index);
+  EncoderConv layer;
+  if (deformable) {
+    layer.offset = load_conv(weights, name + ".offset_conv", {in, 18, 3, 1, 1, true});
+    layer.conv = load_conv(weights, name + ".regular_conv", {in, out, 3, 1, 1, false});
+  } else {
+    layer.conv = load_conv(weights, name, {in, out, 3, 1, 1, false});
+  }
+  layer.conv =
+      fold_batch_norm(layer.conv, weights, block + ".bn" + std::to_string(index), kBatchNormEps);
+  return layer;
+}
+
+AlikedNet::ResBlock AlikedNet::load_res_block(Weights& weights, const std::string& block,
+                                              int64_t in, int64_t out, bool deformable) const {
+  ResBlock result;
+  result.conv1 = load_encoder_conv(weights, block, 1, in, out, deformable);
+  result.conv2 = load_encoder_conv(weights, block, 2, out, out, deformable);
+  result.downsample = load_conv(weights, block + ".downsample", {in, out, 1, 1, 0, true});
+  return result;
+}
+
+AlikedNet::AlikedNet(const std::string& weights_path, const std::string& variant,
+                     const torch::Device& device) {
+  const Channels c = channels_of(variant);
+  dim_ = c.dim;
+  Weights weights(weights_path);
+  block1_conv1_ = fold_batch_norm(load_conv(weights, "block1.conv1", {3, c.c1, 3, 1, 1, false}),
+                                  weights, "block1.bn1", kBatchNormEps);
+  // A gray image is RGB with three equal channels: the three input channels' kernels summed.
+  block1_conv1_gray_ = block1_conv1_;
+  block1_conv1_gray_.weight = block1_conv1_.weight.sum(1, true);
+  block1_conv2_ = fold_batch_norm(load_conv(weights, "block1.conv2", {c.c1, c.c1, 3, 1, 1, false}),
+                                  weights, "block1.bn2", kBatchNormEps);
+  block2_ = load_res_block(weights, "block2", c.c1, c.c2, false);
+  block3_ = load_res_block(weights, "block3", c.c2, c.c3, true);
+  block4_ = load_res_block(weights, "block4", c.c3, c.c4, true);
+  const int64_t level_channels[4] = {c.c1, c.c2, c.c3, c.c4};
+  for (int level = 0; level < 4; ++level)
+    reduce_[level] = load_conv(weights, "conv" + std::to_string(level + 1),
+                               {level_channels[level], dim_ / 4, 1, 1, 0, false});
+  const ConvShape head[4] = {{dim_, 8, 1, 1, 0, false},
+                             {8, 4, 3, 1, 1, false},
+                             {4, 4, 3, 1, 1, false},
+                             {4, 1, 3, 1, 1, false}};
+  for (int layer = 0; layer < 4; ++layer)
+    score_head_[layer] = load_conv(weights, "score_head." + std::to_string(2 * layer), head[layer]);
+  desc_offset_[0] =
+      load_conv(weights, "desc_head.offset_conv.0", {dim_, 2 * kSamplePoints, 3, 1, 0, true});
+  desc_offset_[1] = load_conv(weights, "desc_head.offset_conv.2",
+                              {2 * kSamplePoints, 2 * kSamplePoints, 1, 1, 0, true});
+  desc_sample_weight_ =
+      weights.take("desc_head.sf_conv.weight", {dim_, dim_, 1, 1}).view({dim_, dim_});
+  desc_aggregation_ = weights.take("desc_head.agg_weights", {kSamplePoints, dim_, dim_})
+                          .view({kSamplePoints * dim_, dim_});
+  weights.expect_all_taken();
+  to(device);
+}
+
+void AlikedNet::to(const torch::Device& device) {
+  for (Conv2d* conv : {&block1_conv1_, &block1_conv1_gray_, &block1_conv2_})
+    to_device(*conv, device);
+  for (ResBlock* block : {&block2_, &block3_, &block4_}) {
+    for (EncoderConv* layer : {&block->conv1, &block->conv2}) {
+      to_device(layer->conv, device);
+      to_device(layer->offset, device);
+    }
+    to_device(block->downsample, device);
+  }
+  for (Conv2d& conv : reduce_) to_device(conv, device);
+  for (Conv2d& conv : score_head_) to_device(conv, device);
+  for (Conv2d& conv : desc_offset_) to_device(conv, device);
+  desc_sample_weight_ = moved(desc_sample_weight_, device);
+  desc_aggregation_ = moved(desc_aggregation_, device);
+}
+
+DenseMaps AlikedNet::dense_maps(const torch::Tensor& image, StageTimes* times) const {
+  Stopwatch watch(field(times, &StageTimes::dense));
+  const int64_t height = image.size(2), width = image.size(3);
+  // Replicate-padded to a multiple of 32, split as the original's InputPadder.
+  const int64_t pad_h = (32 - height % 32) % 32, pad_w = (32 - width % 32) % 32;
+  const int64_t top = pad_h / 2, left = pad_w / 2;
+  const torch::Tensor padded =
+      pad_h || pad_w ? torch::replication_pad2d(image, {left, pad_w - left, top, pad_h - top})
+                     : image;
+  const Conv2d& first = image.size(1) == 1 ? block1_conv1_gray_ : block1_conv1_;
+  const torch::Tensor x1 = gate(block1_conv2_(gate(first(padded))));
+  const torch::Tensor x2 = block2_(torch::avg_pool2d(x1, 2, 2), times);
+  const torch::Tensor x3 = block3_(torch::avg_pool2d(x2, 4, 4), times);
+  const torch::Tensor x4 = block4_(torch::avg_pool2d(x3, 4, 4), times);
+
+  const std::vector<int64_t> full = {x1.size(2), x1.size(3)};
+  const torch::Tensor* encoded[4] = {&x1, &x2, &x3, &x4};
+  std::vector<torch::Tensor> levels;
+  for (int level = 0; level < 4; ++level) {
+    torch::Tensor reduced = gate(reduce_[level](*encoded[level]));
+    levels.push_back(level == 0 ? reduced : torch::upsample_bilinear2d(reduced, full, true));
+  }
+  const torch::Tensor aggregated = torch::cat(levels, 1);
+  torch::Tensor score = aggregated;
+  for (int layer = 0; layer < 4; ++layer) {
+    score = score_head_[layer](score);
+    if (layer < 3) score = gate(score);
+  }
+  const auto crop = [&](const torch::Tensor& map) {
+    return pad_h || pad_w
+               ? map.index({Slice(), Slice(), Slice(top, top + height), Slice(left, left + width)})
+               : map;
+  };
+  return {crop(score.sigmoid_()),
+          crop(F::normalize(aggregated, F::NormalizeFuncOptions().p(2).dim(1)))};
+}
+
+Keypoints detect_keypoints(const torch::Tensor& scores, const DetectionOptions& options,
+                           const torch::Tensor& allowed) {
+  const int64_t height = scores.size(2), width = scores.size(3);
+  const torch::Device device = scores.device();
+  torch::Tensor nms = non_maximum_suppression(scores);
+  const int64_t r = kNmsRadius;
+  nms.index_put_({Slice(), Slice(), Slice(0, r)}, 0);
+  nms.index_put_({Slice(), Slice(), Slice(height - r, torch::indexing::None)}, 0);
+  nms.index_put_({Slice(), Slice(), Slice(), Slice(0, r)}, 0);
+  nms.index_put_({Slice(), Slice(), Slice(), Slice(width - r, torch::indexing::None)}, 0);
+  if (allowed.defined()) nms.mul_(allowed);
+  const torch::Tensor peaks = select_peaks(nms, scores, options);
+
+  // Soft-argmax over the 5x5 window of the score map (zero outside), as the original's unfold.
+  const int64_t side = 2 * r + 1, padded_width = width + 2 * r;
+  const torch::Tensor padded =
+      F::pad(scores.view({height, width}), F::PadFuncOptions({r, r, r, r}));
+  const torch::Tensor window =
+      torch::arange(side, torch::TensorOptions().dtype(torch::kLong).device(device));
+  const torch::Tensor window_offsets =
+      (window.view({side, 1}) * padded_width + window.view({1, side})).view({1, side * side});
+  const torch::Tensor peak_x = peaks.remainder(width), peak_y = peaks.div(width, "trunc");
+  const torch::Tensor patch =
+      padded.reshape(-1).index({(peak_y * padded_width + peak_x).view({-1, 1}) + window_offsets});
+  const torch::Tensor weights =
+      ((patch - std::get<0>(patch.max(1, true))) / kSoftArgmaxTemperature).exp_();
+  const torch::Tensor steps = torch::linspace(-r, r, side, scores.options());
+  const torch::Tensor grid =  // (dx, dy) of window entry 5 (dy + 2) + (dx + 2)
+      torch::stack({steps.repeat({side}), steps.repeat_interleave(side)}, 1);
+  const torch::Tensor residual = weights.mm(grid) / weights.sum(1, true);
+  const torch::Tensor extent = align_corners_extent(width, height, device);
+  torch::Tensor normalised =
+      (torch::stack({peak_x, peak_y}, 1).to(torch::kFloat32) + residual) / extent * 2 - 1;
+  if (allowed.defined() && normalised.size(0) > 0) {
+    const torch::Tensor pixel = to_pixels(normalised, width, height).round().to(torch::kLong);
+    const torch::Tensor inside = allowed.index(
+        {pixel.select(1, 1).clamp(0, height - 1), pixel.select(1, 0).clamp(0, width - 1)});
+    normalised = normalised.index({inside});
+  }
+  const torch::Tensor sampled = F::grid_sample(scores, normalised.view({1, 1, -1, 2}),
+                                               F::GridSampleFuncOptions()
+                                                   .mode(torch::kBilinear)
+                                                   .padding_mode(torch::kZeros)
+                                                   .align_corners(true));
+  return {normalised, sampled.view({-1})};
+}
+
+torch::Tensor to_pixels(const torch::Tensor& normalised, int64_t width, int64_t height) {
+  return align_corners_extent(width, height, normalised.device()) * (normalised + 1) / 2;
+}
+
+Descriptors AlikedNet::describe(const torch::Tensor& features,
+                                const torch::Tensor& keypoints) const {
+  const int64_t height = features.size(2), width = features.size(3), n = keypoints.size(0);
+  const torch::Tensor map = features[0];  // [D, H, W]
+  if (n == 0)
+    return {torch::zeros({0, dim_}, features.options()),
+            torch::zeros({0, kSamplePoints, 2}, features.options())};
+  const torch::Tensor extent = align_corners_extent(width, height, features.device());
+  const torch::Tensor position = (keypoints / 2 + 0.5) * extent;  // [N, 2] pixels (x, y)
+  const torch::Tensor pixel = position.to(torch::kLong);
+
+  // The 3x3 patch at the truncated position, its corner clamped into the map as the original's
+  // pure-PyTorch get_patches does (no zero padding).
+  const torch::Tensor index_options = torch::arange(3, pixel.options()).view({1, 1, 3});
+  const torch::Tensor corner_x = (pixel.select(1, 0) - 1).clamp(0, width - 4).view({n, 1, 1});
+  const torch::Tensor corner_y = (pixel.select(1, 1) - 1).clamp(0, height - 4).view({n, 1, 1});
+  const torch::Tensor rows = (corner_y + index_options.view({1, 3, 1})).expand({n, 3, 3});
+  const torch::Tensor cols = (corner_x + index_options).expand({n, 3, 3});
+  const torch::Tensor patches =  // [D, N * 9] -> [N, D * 9] in the conv weight's order
+      map.index({Slice(), rows.reshape(-1), cols.reshape(-1)})
+          .view({dim_, n, 9})
+          .permute({1, 0, 2})
+          .reshape({n, dim_ * 9});
+  const double limit = std::max(height, width) / 4.0;
+  const Conv2d& first = desc_offset_[0];
+  const Conv2d& second = desc_offset_[1];
+  const torch::Tensor hidden =
+      gate(torch::addmm(first.bias, patches, first.weight.view({-1, dim_ * 9}).t()));
+  const torch::Tensor offset_channels =  // channels 0..15: x, 16..31: y
+      torch::addmm(second.bias, hidden, second.weight.view({2 * kSamplePoints, -1}).t())
+          .clamp_(-limit, limit);
+  const torch::Tensor offsets = offset_channels.view({n, 2, kSamplePoints}).permute({0, 2, 1});
+
+  const torch::Tensor grid =
+      (2.0 * (position.unsqueeze(1) + offsets) / extent - 1).reshape({1, n * kSamplePoints, 1, 2});
+  const torch::Tensor sampled = F::grid_sample(features, grid,
+                                               F::GridSampleFuncOptions()
+                                                   .mode(torch::kBilinear)
+                                                   .padding_mode(torch::kZeros)
+                                                   .align_corners(true))
+                                    .view({dim_, n * kSamplePoints});
+  const torch::Tensor transformed = gate(desc_sample_weight_.mm(sampled));  // [D, N * M]
+  const torch::Tensor per_keypoint =  // [N, M * D]: sample-major, as agg_weights [M, D, D]
+      transformed.view({dim_, n, kSamplePoints})
+          .permute({1, 2, 0})
+          .reshape({n, kSamplePoints * dim_});
+  const torch::Tensor descriptors =
+      F::normalize(per_keypoint.mm(desc_aggregation_), F::NormalizeFuncOptions().p(2).dim(1));
+  return {descriptors, offsets};
+}
+
+Extracted AlikedNet::extract(const torch::Tensor& image, const DetectionOptions& options,
+                             const torch::Tensor& allowed, StageTimes* times) const {
+  const DenseMaps maps = dense_maps(image, times);
+  Keypoints keypoints;
+  {
+    Stopwatch watch(field(times, &StageTimes::detection));
+    keypoints = detect_keypoints(maps.scores, options, allowed);
+  }
+  Stopwatch watch(field(times, &StageTimes::descriptors));
+  const torch::Tensor pixels = to_pixels(keypoints.normalised, image.size(3), image.size(2));
+  return {pixels.cpu(), keypoints.scores.cpu(),
+          describe(maps.features, keypoints.normalised).descriptors};
+}
+
+}  // namespace matchloc::deep::aliked
