@@ -3,16 +3,17 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
-#include "matching/allocator.h"
 #include "matchers/factory.h"
+#include "matching/allocator.h"
 
 int main(int argc, char** argv) {
+  matchloc::prefer_passive_thread_wait(argv);
   matchloc::keep_freed_memory_for_reuse();
   CLI::App app{"matchloc: monocular visual odometry from low-frequency video"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "matchloc 0.1.0");
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option("--threads", threads, "Worker threads (OpenCV and BLAS)")
+  app.add_option("--threads", threads, "Worker threads (OpenCV, BLAS and LibTorch)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   matchloc::cli::add_run_command(app);

@@ -16,6 +16,12 @@ void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags) {
       ->capture_default_str();
   command.add_option("--matcher", odo.matcher, "Matcher: " + CLI::detail::join(matcher_names()))
       ->capture_default_str();
+  command.add_option("--weights", odo.matcher_options.weights,
+                     "Learned matchers: the weights file (.safetensors; default: the model's file "
+                     "under $MATCHLOC_MODELS or ../shared/models)");
+  command.add_option("--device", odo.matcher_options.device, "Learned matchers: cpu or cuda")
+      ->check(CLI::IsMember({"cpu", "cuda"}))
+      ->capture_default_str();
   command
       .add_option("--max-features", odo.matcher_options.max_features,
                   "Features per image (default: the matcher's own, sift 8000, orb 3000)")

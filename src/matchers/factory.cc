@@ -2,6 +2,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "matchers/learned.h"
 #ifdef MATCHLOC_WITH_TORCH
 #include "deep/runtime.h"
 #endif
@@ -13,7 +14,7 @@
 namespace matchloc {
 namespace {
 
-using Factory = std::function<std::unique_ptr<Matcher>(const MatcherOptions&)>;
+using Factory = MatcherFactory;
 
 std::unique_ptr<Matcher> sparse(const std::string& name, Detection detection,
                                 const MatcherOptions& options) {
@@ -34,20 +35,27 @@ Detection orb_detection(const MatcherOptions& options) {
   return {cv::ORB::create(3 * count), count, 32};
 }
 
-// In the order users see them, the default first.
+// In the order users see them, the default first, the learned ones after the classical ones.
 const std::vector<std::pair<std::string, Factory>>& factories() {
-  static const std::vector<std::pair<std::string, Factory>> all = {
-      {"sift",
-       [](const MatcherOptions& o) {
-         return sparse("sift", {cv::SIFT::create(feature_count(o, 8000))}, o);
-       }},
-      {"orb", [](const MatcherOptions& o) { return sparse("orb", orb_detection(o), o); }},
-      {"akaze", [](const MatcherOptions& o) { return sparse("akaze", {cv::AKAZE::create()}, o); }},
-      {"dis",
-       [](const MatcherOptions& o) {
-         return std::make_unique<DisMatcher>(o.dense_grid_step, o.fb_tolerance_px);
-       }},
-  };
+  static const std::vector<std::pair<std::string, Factory>> all = [] {
+    std::vector<std::pair<std::string, Factory>> classical = {
+        {"sift",
+         [](const MatcherOptions& o) {
+           return sparse("sift", {cv::SIFT::create(feature_count(o, 8000))}, o);
+         }},
+        {"orb", [](const MatcherOptions& o) { return sparse("orb", orb_detection(o), o); }},
+        {"akaze",
+         [](const MatcherOptions& o) { return sparse("akaze", {cv::AKAZE::create()}, o); }},
+        {"dis",
+         [](const MatcherOptions& o) {
+           return std::make_unique<DisMatcher>(o.dense_grid_step, o.fb_tolerance_px);
+         }},
+    };
+#ifdef MATCHLOC_WITH_TORCH
+    for (auto& learned : learned_matcher_factories()) classical.push_back(std::move(learned));
+#endif
+    return classical;
+  }();
   return all;
 }
 
@@ -58,6 +66,8 @@ void validate(const MatcherOptions& options) {
   if (options.dense_grid_step < 1) throw InputError("matcher", "the grid step must be positive");
   if (!(options.fb_tolerance_px > 0.f))
     throw InputError("matcher", "the forward-backward tolerance must be positive");
+  if (options.flow_iterations < 1)
+    throw InputError("matcher", "the flow needs at least one iteration");
 }
 
 }  // namespace
@@ -77,6 +87,34 @@ std::unique_ptr<Matcher> make_matcher(const std::string& name, const MatcherOpti
   std::string known;
   for (const std::string& n : matcher_names()) known += (known.empty() ? "" : ", ") + n;
   throw InputError("--matcher", "unknown matcher '" + name + "' (known: " + known + ")");
+}
+
+std::vector<std::string> flow_estimator_names() {
+#ifdef MATCHLOC_WITH_TORCH
+  return {"raft"};
+#else
+  return {};
+#endif
+}
+
+std::unique_ptr<FlowEstimator> make_flow_estimator(const std::string& name,
+                                                   const MatcherOptions& options) {
+  validate(options);
+#ifdef MATCHLOC_WITH_TORCH
+  if (auto flow = make_learned_flow(name, options)) return flow;
+#endif
+  std::string known;
+  for (const std::string& n : flow_estimator_names()) known += (known.empty() ? "" : ", ") + n;
+  throw InputError("--flow", "unknown flow estimator '" + name + "' (known: " +
+                                 (known.empty() ? "none: built without LibTorch" : known) + ")");
+}
+
+void prefer_passive_thread_wait(char** argv) {
+#ifdef MATCHLOC_WITH_TORCH
+  deep::reexec_with_passive_openmp_wait(argv);
+#else
+  (void)argv;
+#endif
 }
 
 void configure_threads(int threads) {

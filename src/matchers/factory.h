@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "matching/flow.h"
 #include "matching/matcher.h"
 
 namespace matchloc {
@@ -27,7 +28,9 @@ struct MatcherOptions {
   int flow_iterations = 12;    // raft: update iterations
 };
 
-// "sift", "orb", "akaze", "dis". Throws InputError for an unknown name, listing the known ones.
+// Classical: "sift", "orb", "akaze", "dis". Learned (built with LibTorch): "aliked"
+// (= "aliked-t16"), "aliked-n16", "raft". Throws InputError
+// for an unknown name (listing the known ones) and for missing or wrong weights.
 //
 // Confidence of a match, 0.5 where a match becomes as likely right as wrong: sparse matchers give
 // 1 - 0.5 (d1 / d2) / ratio (d1, d2: distances to the best and second-best descriptor of the
@@ -37,7 +40,18 @@ struct MatcherOptions {
 std::unique_ptr<Matcher> make_matcher(const std::string& name, const MatcherOptions& options = {});
 std::vector<std::string> matcher_names();
 
+// "raft" where built with LibTorch. Weights and device come from the same options as the
+// matchers'; InputError for an unknown name or unusable weights.
+std::unique_ptr<FlowEstimator> make_flow_estimator(const std::string& name,
+                                                   const MatcherOptions& options = {});
+std::vector<std::string> flow_estimator_names();
+
 // Sets the worker threads of OpenCV, the BLAS library and LibTorch (see matching/threads.h).
 void configure_threads(int threads);
+
+// Call first thing in main: makes LibTorch's idle OpenMP workers sleep instead of spinning, so
+// that a busy neighbour core does not stall inference (deep/runtime.h; may re-execute the
+// program with OMP_WAIT_POLICY=PASSIVE). Does nothing without LibTorch.
+void prefer_passive_thread_wait(char** argv);
 
 }  // namespace matchloc

@@ -60,6 +60,8 @@ double share_consistent(const std::vector<Match>& matches, const cv::Matx33d& H,
 }
 
 const cv::Size kSize(640, 360);
+// The matchers without learned weights (the learned ones have their own tests in tests/deep).
+const std::vector<std::string> kClassical = {"sift", "orb", "akaze", "dis"};
 
 struct Expectation {
   std::string matcher;
@@ -122,7 +124,7 @@ TEST_P(MaskedMatcher, NoFeatureOrMatchInTheMaskedArea) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Classical, MaskedMatcher, ::testing::ValuesIn(matcher_names()));
+INSTANTIATE_TEST_SUITE_P(Classical, MaskedMatcher, ::testing::ValuesIn(kClassical));
 
 TEST(Dis, FollowsALargeShiftAsInATurn) {
   const auto matcher = make_matcher("dis");
@@ -148,7 +150,9 @@ TEST(Allocator, KeepsFreedMemoryWithGlibc) {
 }
 
 TEST(MatcherFactory, NamesTheDefaultFirst) {
-  EXPECT_EQ(matcher_names(), (std::vector<std::string>{"sift", "orb", "akaze", "dis"}));
+  const std::vector<std::string> names = matcher_names();
+  ASSERT_GE(names.size(), kClassical.size());
+  EXPECT_EQ(std::vector<std::string>(names.begin(), names.begin() + 4), kClassical);
 }
 
 TEST(MatcherFactory, UnknownNameListsTheKnownOnes) {
@@ -191,7 +195,7 @@ TEST(Matchers, RejectWrongImagesAndForeignFeatures) {
   cv::cvtColor(gray, color, cv::COLOR_GRAY2BGR);
   const auto dis = make_matcher("dis");
   const auto dis_features = dis->prepare(gray, {});
-  for (const std::string& name : matcher_names()) {
+  for (const std::string& name : kClassical) {
     const auto matcher = make_matcher(name);
     EXPECT_THROW(matcher->prepare(cv::Mat(), {}), std::invalid_argument) << name;
     EXPECT_THROW(matcher->prepare(color, {}), std::invalid_argument) << name;

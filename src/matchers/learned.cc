@@ -1,0 +1,92 @@
+#include "matchers/learned.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+#include "core/error.h"
+#include "deep/aliked/aliked.h"
+#include "deep/raft/raft.h"
+
+namespace matchloc {
+namespace {
+
+// Where a model's default files are looked for: $MATCHLOC_MODELS, then the models folder of the
+// shared data this build was configured with.
+std::vector<std::filesystem::path> model_folders() {
+  std::vector<std::filesystem::path> folders;
+  if (const char* env = std::getenv("MATCHLOC_MODELS")) folders.emplace_back(env);
+  folders.emplace_back(MATCHLOC_DEFAULT_MODELS_DIR);
+  return folders;
+}
+
+// options.weights when given, else the first of `candidates` (paths relative to a models
+// folder) that exists. `fallback_note`: said on stderr when the found file is not the first
+// candidate (e.g. random weights standing in for the official ones).
+std::string weights_for(const std::string& matcher, const MatcherOptions& options,
+                        const std::vector<std::string>& candidates,
+                        const std::string& fallback_note = "") {
+  if (!options.weights.empty()) return options.weights;
+  std::string tried;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    for (const auto& folder : model_folders()) {
+      const auto path = folder / candidates[i];
+      if (std::filesystem::exists(path)) {
+        if (i > 0 && !fallback_note.empty())
+          std::cerr << "matchloc: warning: " << matcher << " uses " << path.string() << ": "
+                    << fallback_note << "\n";
+        return path.string();
+      }
+      tried += (tried.empty() ? "" : ", ") + path.string();
+    }
+  }
+  throw InputError("--weights", "no weights for " + matcher + ": pass --weights FILE (looked for " +
+                                    tried + "; set MATCHLOC_MODELS to a folder of models)");
+}
+
+std::unique_ptr<Matcher> aliked(const std::string& variant, const MatcherOptions& o) {
+  deep::AlikedOptions options;
+  options.variant = variant;
+  options.weights = weights_for("aliked-" + variant, o,
+                                {"aliked-" + variant + "/aliked-" + variant + ".safetensors"});
+  options.device = o.device;
+  if (o.max_features > 0) options.max_keypoints = o.max_features;
+  return deep::make_aliked_matcher(options);
+}
+
+const char* const kRandomRaft =
+    "seeded random weights, for checking the port only: the flow is meaningless; convert the "
+    "official raft-small.pth with tools/convert_weights.py";
+
+deep::RaftOptions raft_options(const MatcherOptions& o) {
+  deep::RaftOptions options;
+  options.weights = weights_for(
+      "raft", o,
+      {"raft-small/raft-small.safetensors", "raft-small/raft_small_random_q8.safetensors"},
+      kRandomRaft);
+  options.device = o.device;
+  options.iterations = o.flow_iterations;
+  return options;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, MatcherFactory>> learned_matcher_factories() {
+  return {
+      {"aliked", [](const MatcherOptions& o) { return aliked("t16", o); }},
+      {"aliked-t16", [](const MatcherOptions& o) { return aliked("t16", o); }},
+      {"aliked-n16", [](const MatcherOptions& o) { return aliked("n16", o); }},
+      {"raft",
+       [](const MatcherOptions& o) -> std::unique_ptr<Matcher> {
+         return deep::make_raft_matcher(raft_options(o), o.dense_grid_step, o.fb_tolerance_px);
+       }},
+  };
+}
+
+std::unique_ptr<FlowEstimator> make_learned_flow(const std::string& name,
+                                                 const MatcherOptions& options) {
+  if (name == "raft") return deep::make_raft_flow(raft_options(options));
+  return nullptr;
+}
+
+}  // namespace matchloc
