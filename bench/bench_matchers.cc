@@ -9,10 +9,14 @@
 // pair as in a running trajectory: features of the newer image (every image is prepared once and
 // kept while later pairs use it) + match + estimate; the tables give medians.
 //
+// Each pair's matches go to two estimators: the pipeline's estimate_two_view as configured, and
+// "plain", findEssentialMat + recoverPose alone as in the Python reference figures.
+//
 // Sets: kitti = KITTI 07 pairs i -> i+10 (1226x370), tum = TUM fr3 pairs of consecutive frames
 // ~1 s apart (640x480), and SuperGlue pair lists (--pairs FILE --images DIR).
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -71,10 +75,34 @@ struct PairRecord {
   double total_ms() const { return features_ms + match_ms + estimate_ms; }
 };
 
+// How a pair's pose is estimated from its matches.
+struct Estimator {
+  std::string name;  // "pipeline" or "plain"
+  PoseOptions options;
+};
+
+// The protocol's and the challenge's errors of one estimate.
+void score(const TwoViewResult& result, const Pose& truth, PairRecord& record) {
+  if (result.path == PosePath::essential) {
+    const eval::RelativePoseError error =
+        eval::relative_pose_error(result.pose.R, result.direction, truth);
+    record.rotation_deg = error.rotation_deg;
+    record.translation_deg = error.translation_deg;
+    record.error_deg = error.max_deg();
+  }
+  record.r_r = rotation_angle(result.pose.R.transpose() * truth.R);
+  record.r_t = (result.pose.inverse() * truth).t.norm();
+  record.matches = result.matches;
+  record.inliers = result.inliers;
+  record.path = result.path;
+}
+
 // Runs one matcher over a set's pairs in order, preparing each image once and dropping its
-// features after the last pair that uses it.
-std::vector<PairRecord> run_pairs(const Matcher& matcher, const PairSet& set,
-                                  const PoseOptions& pose_options, bool per_pair) {
+// features after the last pair that uses it; each pair's matches go to every estimator (their
+// translation magnitude: the set's mean step). The records, one list per estimator.
+std::vector<std::vector<PairRecord>> run_pairs(const Matcher& matcher, const PairSet& set,
+                                               const std::vector<Estimator>& estimators,
+                                               bool per_pair) {
   std::vector<std::size_t> last_use(set.images.size(), 0);
   for (std::size_t k = 0; k < set.pairs.size(); ++k)
     last_use[set.pairs[k].first] = last_use[set.pairs[k].second] = k;
@@ -95,7 +123,7 @@ std::vector<PairRecord> run_pairs(const Matcher& matcher, const PairSet& set,
     return cache.emplace(index, std::move(prepared)).first->second;
   };
 
-  std::vector<PairRecord> records;
+  std::vector<std::vector<PairRecord>> records(estimators.size());
   for (std::size_t k = 0; k < set.pairs.size(); ++k) {
     const bench::PosePair& pair = set.pairs[k];
     const Prepared& a = prepare(pair.first);
@@ -104,34 +132,25 @@ std::vector<PairRecord> run_pairs(const Matcher& matcher, const PairSet& set,
     record.first = pair.first;
     record.second = pair.second;
     record.features_ms = b.ms;
-    auto start = Clock::now();
+    const auto start = Clock::now();
     std::vector<Match> matches = matcher.match(*a.features, *b.features);
     record.match_ms = ms_since(start);
     const bench::PairImage& first = set.images[pair.first];
     matches = bench::in_first_camera(std::move(matches), first, a.stored, set.images[pair.second],
                                      b.stored);
-    start = Clock::now();
-    const TwoViewResult result = estimate_two_view(matches, first.camera, pair.dt, pose_options);
-    record.estimate_ms = ms_since(start);
-
-    const Pose& truth = pair.second_from_first;
-    if (result.path == PosePath::essential) {
-      const eval::RelativePoseError error =
-          eval::relative_pose_error(result.pose.R, result.direction, truth);
-      record.rotation_deg = error.rotation_deg;
-      record.translation_deg = error.translation_deg;
-      record.error_deg = error.max_deg();
+    for (std::size_t e = 0; e < estimators.size(); ++e) {
+      PoseOptions options = estimators[e].options;
+      options.fixed_translation_m = set.mean_step_m();
+      const TwoViewResult result = estimate_two_view(matches, first.camera, pair.dt, options);
+      record.estimate_ms = result.estimate_ms;
+      score(result, pair.second_from_first, record);
+      records[e].push_back(record);
+      if (per_pair)
+        std::printf("  %s %s %s %zu->%zu matches %5d inliers %5d error %7.3f deg R_r %.5f %s\n",
+                    matcher.name().c_str(), set.name.c_str(), estimators[e].name.c_str(),
+                    pair.first, pair.second, record.matches, record.inliers, record.error_deg,
+                    record.r_r, to_string(record.path).c_str());
     }
-    record.r_r = rotation_angle(result.pose.R.transpose() * truth.R);
-    record.r_t = (result.pose.inverse() * truth).t.norm();
-    record.matches = result.matches;
-    record.inliers = result.inliers;
-    record.path = result.path;
-    records.push_back(record);
-    if (per_pair)
-      std::printf("  %s %s %zu->%zu matches %5d inliers %5d error %7.3f deg R_r %.5f %s\n",
-                  matcher.name().c_str(), set.name.c_str(), pair.first, pair.second, record.matches,
-                  record.inliers, record.error_deg, record.r_r, to_string(record.path).c_str());
     for (const std::size_t index : {pair.first, pair.second})
       if (last_use[index] == k) cache.erase(index);
   }
@@ -153,7 +172,7 @@ eval::ErrorStats statistics(const std::vector<PairRecord>& records, Field field)
 
 // What the tables and the JSON file show of one matcher on one set.
 struct Summary {
-  std::string matcher;
+  std::string matcher, estimator;
   std::vector<double> auc;  // percent, one per threshold
   double r_r_mean = 0, r_t_mean = 0, matches = 0, inliers = 0;
   int failed = 0;
@@ -161,9 +180,11 @@ struct Summary {
   std::vector<PairRecord> records;
 };
 
-Summary summarise(const std::string& matcher, std::vector<PairRecord> records) {
+Summary summarise(const std::string& matcher, const std::string& estimator,
+                  std::vector<PairRecord> records) {
   Summary s;
   s.matcher = matcher;
+  s.estimator = estimator;
   for (double area : eval::pose_auc(
            column(records, [](const PairRecord& r) { return r.error_deg; }), kAucThresholds))
     s.auc.push_back(100 * area);
@@ -181,8 +202,9 @@ Summary summarise(const std::string& matcher, std::vector<PairRecord> records) {
 }
 
 void print_table(const PairSet& set, const std::vector<Summary>& rows) {
-  std::printf("\n%s: %zu %s; R_t at the mean ground-truth step %.3f m\n", set.name.c_str(),
-              set.pairs.size(), set.description.c_str(), set.mean_step_m());
+  std::printf("\n%s, %s estimator: %zu %s; R_t at the mean ground-truth step %.3f m\n",
+              set.name.c_str(), rows.front().estimator.c_str(), set.pairs.size(),
+              set.description.c_str(), set.mean_step_m());
   const char* header = "%-12s %6s %6s %6s %7s | %-8s %-8s | %7s %7s %6s | %7s %7s %7s %7s | %s\n";
   std::printf(header, "matcher", "AUC@5", "AUC@10", "AUC@20", "d@10", "R_r mean", "R_t mean",
               "matches", "inliers", "failed", "feat ms", "match", "est", "total",
@@ -228,6 +250,7 @@ nlohmann::json to_json(const Summary& s) {
   for (std::size_t i = 0; i < kAucThresholds.size(); ++i)
     auc[std::to_string(static_cast<int>(kAucThresholds[i]))] = s.auc[i];
   return {{"matcher", s.matcher},
+          {"estimator", s.estimator},
           {"auc_percent", auc},
           {"r_r_mean_rad", s.r_r_mean},
           {"r_t_mean_m", s.r_t_mean},
@@ -249,14 +272,19 @@ std::string load_average() {
   return one + " " + five + " " + fifteen;
 }
 
-// The Python reference's estimator alone: findEssentialMat + recoverPose on every match the
-// matcher gives, a pose whenever E has an inlier (SuperGlue's estimate_pose needs 5 matches).
-void make_plain(PoseOptions& options) {
-  options.refine = false;
-  options.min_confidence = 0;
-  options.min_confident_matches = 5;
-  options.min_inliers = 1;
-  options.stationary_fraction = kInf;
+// The pipeline's estimator as configured, and the Python reference's alone: findEssentialMat +
+// recoverPose on every match the matcher gives, a pose whenever E has an inlier (SuperGlue's
+// estimate_pose needs 5 matches), no polish, no stationary test.
+std::vector<Estimator> make_estimators(const std::string& which, const PoseOptions& pipeline) {
+  Estimator plain{"plain", pipeline};
+  plain.options.refine = false;
+  plain.options.min_confidence = 0;
+  plain.options.min_confident_matches = 5;
+  plain.options.min_inliers = 1;
+  plain.options.stationary_fraction = kInf;
+  if (which == "pipeline") return {{"pipeline", pipeline}};
+  if (which == "plain") return {plain};
+  return {{"pipeline", pipeline}, plain};
 }
 
 struct Settings {
@@ -268,7 +296,8 @@ struct Settings {
   std::string method = "ransac";
   int threads = 2;
   int limit = 0;
-  bool plain = false, per_pair = false;
+  std::string estimator = "both";
+  bool per_pair = false;
   std::string json;
   MatcherOptions matcher;
   PoseOptions pose;
@@ -327,7 +356,7 @@ int run(Settings settings, bool set_given) {
   if (!settings.pairs_file.empty() && settings.images_dir.empty())
     throw InputError("--pairs", "needs --images, the folder the pair list's names are in");
   settings.pose.method = parse_robust_method(settings.method);
-  if (settings.plain) make_plain(settings.pose);
+  const std::vector<Estimator> estimators = make_estimators(settings.estimator, settings.pose);
   settings.matchers = with_sift_first(settings.matchers);
   const std::map<std::string, std::string> weights = weights_by_matcher(settings);
   configure_threads(settings.threads);
@@ -345,44 +374,50 @@ int run(Settings settings, bool set_given) {
 
   std::printf(
       "threads %d (cv::getNumThreads %d), freed memory kept for reuse: %s\n"
-      "pose: %s, %s, threshold %.2f px, prob %.5f, max %d iterations, polish %s, "
-      "min %d confident matches\n",
+      "pose: %s, threshold %.2f px, prob %.5f, max %d iterations; the pipeline estimator: "
+      "polish %s, min %d confident matches (confidence >= %.2f), stationary test; plain: "
+      "findEssentialMat + recoverPose alone\n",
       settings.threads, cv::getNumThreads(), reuse ? "yes" : "no",
-      settings.plain ? "plain (findEssentialMat + recoverPose only)" : "the pipeline's two-view",
       to_string(settings.pose.method).c_str(), settings.pose.threshold_px, settings.pose.prob,
       settings.pose.max_iterations, settings.pose.refine ? "on" : "off",
-      settings.pose.min_confident_matches);
+      settings.pose.min_confident_matches, settings.pose.min_confidence);
   std::printf("load average before: %s\n", load_average().c_str());
   std::fflush(stdout);
 
-  std::vector<std::vector<Summary>> tables(sets.size());
+  // tables[set][estimator]: one row per matcher, sift first.
+  std::vector<std::vector<std::vector<Summary>>> tables(
+      sets.size(), std::vector<std::vector<Summary>>(estimators.size()));
   for (std::size_t m = 0; m < matchers.size(); ++m) {
     const std::string& name = settings.matchers[m];
     for (std::size_t s = 0; s < sets.size(); ++s) {
-      PoseOptions pose = settings.pose;
-      pose.fixed_translation_m = sets[s].mean_step_m();
       const auto start = Clock::now();
-      tables[s].push_back(
-          summarise(name, run_pairs(*matchers[m], sets[s], pose, settings.per_pair)));
+      std::vector<std::vector<PairRecord>> records =
+          run_pairs(*matchers[m], sets[s], estimators, settings.per_pair);
+      for (std::size_t e = 0; e < estimators.size(); ++e)
+        tables[s][e].push_back(summarise(name, estimators[e].name, std::move(records[e])));
       std::fprintf(stderr, "bench_matchers: %s on %s: %.0f s\n", name.c_str(), sets[s].name.c_str(),
                    ms_since(start) / 1000);
     }
   }
-  for (std::size_t s = 0; s < sets.size(); ++s) print_table(sets[s], tables[s]);
-  std::printf("\nload average after: %s\n", load_average().c_str());
+  for (std::size_t s = 0; s < sets.size(); ++s)
+    for (const std::vector<Summary>& rows : tables[s]) print_table(sets[s], rows);
+  std::printf(
+      "\nPython: the original models on the same pairs (issue 7) with findEssentialMat + "
+      "recoverPose alone, as the plain estimator\nload average after: %s\n",
+      load_average().c_str());
 
   if (!settings.json.empty()) {
     nlohmann::json out = {{"threads", settings.threads},
                           {"pose",
-                           {{"mode", settings.plain ? "plain" : "pipeline"},
-                            {"method", to_string(settings.pose.method)},
+                           {{"method", to_string(settings.pose.method)},
                             {"threshold_px", settings.pose.threshold_px},
                             {"prob", settings.pose.prob},
                             {"refine", settings.pose.refine}}},
                           {"sets", nlohmann::json::array()}};
     for (std::size_t s = 0; s < sets.size(); ++s) {
       nlohmann::json matchers = nlohmann::json::array();
-      for (const Summary& summary : tables[s]) matchers.push_back(to_json(summary));
+      for (const std::vector<Summary>& rows : tables[s])
+        for (const Summary& summary : rows) matchers.push_back(to_json(summary));
       out["sets"].push_back({{"name", sets[s].name},
                              {"description", sets[s].description},
                              {"pair_count", sets[s].pairs.size()},
@@ -426,9 +461,10 @@ int main(int argc, char** argv) {
   app.add_option("--method", settings.method, "ransac, magsac or gc-ransac");
   app.add_option("--threshold", settings.pose.threshold_px, "RANSAC threshold, px");
   app.add_option("--prob", settings.pose.prob, "RANSAC confidence");
-  app.add_flag("--plain", settings.plain,
-               "estimate as the Python reference: no polish, no stationary test, a pose from 5 "
-               "matches on, every match used whatever its confidence");
+  app.add_option("--estimator", settings.estimator,
+                 "pipeline (estimate_two_view as configured), plain (findEssentialMat + "
+                 "recoverPose alone, as the Python reference) or both")
+      ->check(CLI::IsMember({"pipeline", "plain", "both"}));
   app.add_flag("--per-pair", settings.per_pair, "print a line per pair");
   app.add_option("--json", settings.json, "write the summaries and every pair's numbers here");
   CLI11_PARSE(app, argc, argv);
