@@ -7,8 +7,9 @@
 //   "xfeat-onnx"  OpenCV's cv::dnn with xfeat.onnx, whose export is fixed at 640x480 (CPU).
 // Either one's prepare() runs the network, the keypoint selection and the descriptors once per
 // frame; match() is one similarity GEMM and its row and column arg-max. Both give the original's
-// keypoints and matches (tests/deep/xfeat_test.cc); on a CPU LibTorch's network is the faster
-// of the two (about 35 ms against cv::dnn's 45-50 ms of CPU time at 640x480, Release build).
+// keypoints and matches (tests/deep/xfeat_test.cc). On a CPU LibTorch's network is the faster
+// of the two, so "xfeat" is the one to use at any size: at 640x480 it took 34 ms of CPU time on
+// one thread against cv::dnn's 60 ms (Release build).
 #pragma once
 
 #include <memory>
