@@ -50,14 +50,15 @@ double difference(const std::string& what, const torch::Tensor& ours, const torc
 }
 
 class RaftReference : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { set_torch_threads(2); }
-  void SetUp() override { MATCHLOC_REQUIRE_SHARED(kIndex); }
-
+ public:
   static const Network& network() {
     static const Network loaded(weights_file(), torch::kCPU);
     return loaded;
   }
+
+ protected:
+  static void SetUpTestSuite() { set_torch_threads(2); }
+  void SetUp() override { MATCHLOC_REQUIRE_SHARED(kIndex); }
 
   c10::InferenceMode inference_;
 };
@@ -69,11 +70,34 @@ TEST_F(RaftReference, EncodersMatchTheOriginal) {
   EXPECT_LE(difference("cnet", network().context(image1), reference("cnet.npy")), 5e-5);
 }
 
+CorrelationFeatures correlation_features(int image) {
+  return CorrelationPyramid::features(
+      RaftReference::network().features(reference("image" + std::to_string(image) + ".npy")));
+}
+
 TEST_F(RaftReference, CorrelationLookupAtZeroFlowMatchesTheOriginal) {
-  const CorrelationPyramid correlation(network().features(reference("image1.npy")),
-                                       network().features(reference("image2.npy")));
-  const torch::Tensor lookup = correlation.lookup(coordinate_grid(24, 32, torch::kCPU));
-  EXPECT_LE(difference("corr_lookup_it1", lookup, reference("corr_lookup_it1.npy")), 5e-3);
+  const CorrelationPyramid correlation(correlation_features(1), correlation_features(2));
+  const torch::Tensor coords0 = coordinate_grid(24, 32, torch::kCPU);
+  EXPECT_LE(difference("corr_lookup_it1 (CPU lookup)", correlation.lookup(coords0),
+                       reference("corr_lookup_it1.npy")),
+            5e-3);
+  EXPECT_LE(difference("corr_lookup_it1 (grid_sample)", correlation.lookup_by_grid_sample(coords0),
+                       reference("corr_lookup_it1.npy")),
+            5e-3);
+}
+
+// The CPU lookup equals the original's grid_sample at fractional positions that reach beyond
+// the map (zero padding), in both directions.
+TEST_F(RaftReference, CpuLookupEqualsGridSampleOnTheVolume) {
+  const torch::Tensor coords =
+      coordinate_grid(24, 32, torch::kCPU) + 4 * reference("flow_low_it12.npy");
+  for (const bool backward : {false, true}) {
+    const CorrelationPyramid correlation(correlation_features(backward ? 2 : 1),
+                                         correlation_features(backward ? 1 : 2));
+    const torch::Tensor expected = correlation.lookup_by_grid_sample(coords);
+    EXPECT_LE(difference(backward ? "b->a" : "a->b", correlation.lookup(coords), expected), 5e-3);
+    EXPECT_GT((expected == 0).sum().item<int64_t>(), 0);  // some samples are padding
+  }
 }
 
 TEST_F(RaftReference, EveryIterationAndTheUpsampledFlowMatchTheOriginal) {
@@ -81,7 +105,7 @@ TEST_F(RaftReference, EveryIterationAndTheUpsampledFlowMatchTheOriginal) {
   const Encoding b = network().encode(reference("image2.npy"), /*with_context=*/false);
   std::vector<torch::Tensor> each;
   const torch::Tensor flow =
-      network().flow(a, CorrelationPyramid(a.features, b.features), 12, &each);
+      network().flow(a, CorrelationPyramid(a.correlation, b.correlation), 12, &each);
   ASSERT_EQ(each.size(), 12u);
 
   const torch::Tensor iterations = reference("flow_low_iters.npy");

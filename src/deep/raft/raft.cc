@@ -51,28 +51,25 @@ void check_options(const RaftOptions& options) {
     throw InputError("raft", "backward iterations must be 0 (as many as forward) or more");
 }
 
-// The network and the two ways of running it that both public classes share.
-class Runner {
- public:
+// The network with the options' iteration counts.
+struct Runner {
   explicit Runner(const RaftOptions& options)
-      : network_(options.weights, torch::Device(options.device)),
-        iterations_(options.iterations),
-        backward_iterations_(options.backward_iterations > 0 ? options.backward_iterations
-                                                             : options.iterations) {}
+      : network(options.weights, torch::Device(options.device)),
+        iterations(options.iterations),
+        backward_iterations(options.backward_iterations > 0 ? options.backward_iterations
+                                                            : options.iterations) {}
 
   Encoding encode(const cv::Mat& image, const Padding& padding, bool with_context) const {
-    return network_.encode(raft::image_tensor(image, padding, network_.device()), with_context);
+    return network.encode(raft::image_tensor(image, padding, network.device()), with_context);
   }
 
   // The 1/8-grid flow from a to b.
-  torch::Tensor flow(const Encoding& a, const Encoding& b, bool backward) const {
-    const CorrelationPyramid correlation(a.features, b.features);
-    return network_.flow(a, correlation, backward ? backward_iterations_ : iterations_);
+  torch::Tensor forward(const Encoding& a, const Encoding& b) const {
+    return network.flow(a, CorrelationPyramid(a.correlation, b.correlation), iterations);
   }
 
- private:
-  Network network_;
-  int iterations_, backward_iterations_;
+  Network network;
+  int iterations, backward_iterations;
 };
 
 // The 1/8-grid flow upsampled (upflow8) and cropped to the image: CV_32FC2 of `image`'s size.
@@ -126,7 +123,7 @@ class RaftFlow final : public FlowEstimator {
     c10::InferenceMode inference;
     const Encoding from = runner_.encode(a, padding, /*with_context=*/true);
     const Encoding to = runner_.encode(b, padding, /*with_context=*/false);
-    return full_resolution(runner_.flow(from, to, /*backward=*/false), padding, a.size());
+    return full_resolution(runner_.forward(from, to), padding, a.size());
   }
 
  private:
@@ -151,12 +148,15 @@ class DenseRaftMatcher final : public RaftMatcher {
                                      cv::Mat* flow_ab) const override {
     const auto& [fa, fb] = pair(a, b);
     c10::InferenceMode inference;
-    const torch::Tensor forward = runner_.flow(fa.encoding, fb.encoding, /*backward=*/false);
-    const torch::Tensor backward = runner_.flow(fb.encoding, fa.encoding, /*backward=*/true);
+    const torch::Tensor forward = runner_.forward(fa.encoding, fb.encoding);
+    const torch::Tensor backward = runner_.network.flow(
+        fb.encoding, CorrelationPyramid(fb.encoding.correlation, fa.encoding.correlation),
+        runner_.backward_iterations);
     if (flow_ab != nullptr) *flow_ab = full_resolution(forward, fa.padding, fa.grid.gray.size());
 
     const cv::Size size = fa.grid.gray.size(), padded = fa.padding.padded(size);
     const std::vector<cv::Point2f> points = fa.locations();
+    if (points.empty()) return {};
     const torch::Tensor f = flow_at(forward, points, fa.padding, padded);
     const auto f_at = f.accessor<float, 2>();
     const cv::Rect2f inside(0.f, 0.f, static_cast<float>(size.width - 1),
@@ -188,7 +188,7 @@ class DenseRaftMatcher final : public RaftMatcher {
   cv::Mat flow(const FrameFeatures& a, const FrameFeatures& b) const override {
     const auto& [fa, fb] = pair(a, b);
     c10::InferenceMode inference;
-    return full_resolution(runner_.flow(fa.encoding, fb.encoding, /*backward=*/false), fa.padding,
+    return full_resolution(runner_.forward(fa.encoding, fb.encoding), fa.padding,
                            fa.grid.gray.size());
   }
 

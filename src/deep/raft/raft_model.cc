@@ -3,6 +3,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "deep/raft/correlation_lookup.h"
+
 namespace matchloc::deep::raft {
 namespace {
 
@@ -66,38 +68,71 @@ torch::Tensor image_tensor(const cv::Mat& image, const Padding& padding,
   return rgb.to(device).permute({2, 0, 1}).unsqueeze(0).to(torch::kFloat32).contiguous();
 }
 
-CorrelationPyramid::CorrelationPyramid(const torch::Tensor& features_a,
-                                       const torch::Tensor& features_b) {
-  const int64_t dim = features_a.size(1), h = features_a.size(2), w = features_a.size(3);
-  const int64_t h_b = features_b.size(2), w_b = features_b.size(3);
-  torch::Tensor correlation = torch::matmul(features_a.view({1, dim, h * w}).transpose(1, 2),
-                                            features_b.view({1, dim, h_b * w_b}));
-  correlation = correlation.view({h * w, 1, h_b, w_b}).div_(std::sqrt(static_cast<float>(dim)));
-  levels_.push_back(correlation);
-  for (int level = 1; level < kLevels; ++level)
-    levels_.push_back(torch::avg_pool2d(levels_.back(), 2, 2));
+CorrelationFeatures CorrelationPyramid::features(const torch::Tensor& fmap) {
+  CorrelationFeatures features;
+  torch::Tensor level = fmap;
+  for (int index = 0; index < kLevels; ++index) {
+    if (index > 0) level = torch::avg_pool2d(level, 2, 2);
+    features.levels.push_back(level[0].view({level.size(1), -1}).t().contiguous());
+    features.heights.push_back(level.size(2));
+    features.widths.push_back(level.size(3));
+  }
+  return features;
+}
 
-  const torch::Tensor d = torch::linspace(-kRadius, kRadius, 2 * kRadius + 1,
-                                          torch::TensorOptions().device(features_a.device()));
-  const std::vector<torch::Tensor> ab = torch::meshgrid({d, d}, "ij");
-  offsets_ = torch::stack({ab[0], ab[1]}, -1).unsqueeze(0);
+CorrelationPyramid::CorrelationPyramid(const CorrelationFeatures& a, const CorrelationFeatures& b)
+    : queries_(a), keys_(b) {
+  if (!a.levels[0].device().is_cpu())
+    for (int level = 0; level < kLevels; ++level) volumes_.push_back(volume(level));
+}
+
+torch::Tensor CorrelationPyramid::volume(int level) const {
+  const auto index = static_cast<std::size_t>(level);
+  const torch::Tensor& queries = queries_.levels[0];
+  return torch::mm(queries, keys_.levels[index].t())
+      .div_(std::sqrt(static_cast<float>(queries.size(1))))
+      .view({queries.size(0), 1, keys_.heights[index], keys_.widths[index]});
 }
 
 torch::Tensor CorrelationPyramid::lookup(const torch::Tensor& coords) const {
+  return coords.device().is_cpu() ? lookup_on_cpu(coords) : lookup_by_grid_sample(coords);
+}
+
+torch::Tensor CorrelationPyramid::lookup_by_grid_sample(const torch::Tensor& coords) const {
   const int64_t h = coords.size(2), w = coords.size(3);
   const torch::Tensor centre = coords.permute({0, 2, 3, 1}).reshape({h * w, 1, 1, 2});
+  const torch::Tensor d = torch::linspace(-kRadius, kRadius, 2 * kRadius + 1,
+                                          torch::TensorOptions().device(coords.device()));
+  const std::vector<torch::Tensor> ab = torch::meshgrid({d, d}, "ij");
+  const torch::Tensor offsets = torch::stack({ab[0], ab[1]}, -1).unsqueeze(0);  // (d[a], d[b])
   std::vector<torch::Tensor> sampled;
   for (int level = 0; level < kLevels; ++level) {
-    const torch::Tensor& volume = levels_[static_cast<std::size_t>(level)];
-    const torch::Tensor window = centre / static_cast<double>(1 << level) + offsets_;
+    const torch::Tensor maps =
+        volumes_.empty() ? volume(level) : volumes_[static_cast<std::size_t>(level)];
+    const torch::Tensor window = centre / static_cast<double>(1 << level) + offsets;
     // bilinear_sampler of the original: pixel coordinates to grid_sample's [-1, 1].
-    const torch::Tensor x = window.select(-1, 0).mul(2).div(volume.size(3) - 1).sub(1);
-    const torch::Tensor y = window.select(-1, 1).mul(2).div(volume.size(2) - 1).sub(1);
-    sampled.push_back(torch::grid_sampler(volume, torch::stack({x, y}, -1), /*bilinear*/ 0,
+    const torch::Tensor x = window.select(-1, 0).mul(2).div(maps.size(3) - 1).sub(1);
+    const torch::Tensor y = window.select(-1, 1).mul(2).div(maps.size(2) - 1).sub(1);
+    sampled.push_back(torch::grid_sampler(maps, torch::stack({x, y}, -1), /*bilinear*/ 0,
                                           /*zeros*/ 0, /*align_corners=*/true)
                           .view({h, w, -1}));
   }
   return torch::cat(sampled, -1).permute({2, 0, 1}).unsqueeze(0).contiguous();
+}
+
+torch::Tensor CorrelationPyramid::lookup_on_cpu(const torch::Tensor& coords) const {
+  const int64_t h = coords.size(2), w = coords.size(3);
+  const torch::Tensor& queries = queries_.levels[0];
+  TORCH_CHECK(queries.size(0) == h * w, "raft: coordinates of another grid");
+  std::vector<CorrelationLevel> levels;
+  for (std::size_t level = 0; level < keys_.levels.size(); ++level)
+    levels.push_back(
+        {keys_.levels[level].data_ptr<float>(), keys_.heights[level], keys_.widths[level]});
+  const torch::Tensor xy = coords.contiguous();
+  torch::Tensor out = torch::empty({1, kChannels, h, w}, xy.options());
+  lookup_correlation({queries.data_ptr<float>(), h * w, queries.size(1)}, levels, kRadius,
+                     xy.data_ptr<float>(), out.data_ptr<float>());
+  return out;
 }
 
 torch::Tensor Network::Encoder::operator()(const torch::Tensor& normalised) const {
@@ -198,7 +233,7 @@ torch::Tensor Network::context(const torch::Tensor& image) const {
 Encoding Network::encode(const torch::Tensor& image, bool with_context) const {
   const torch::Tensor input = normalised(image);
   Encoding encoding;
-  encoding.features = fnet_(input);
+  encoding.correlation = CorrelationPyramid::features(fnet_(input));
   if (with_context) {
     const torch::Tensor context = cnet_(input);
     encoding.hidden = context.slice(1, 0, kHidden).tanh();
@@ -209,7 +244,8 @@ Encoding Network::encode(const torch::Tensor& image, bool with_context) const {
 
 torch::Tensor Network::flow(const Encoding& a, const CorrelationPyramid& correlation,
                             int iterations, std::vector<torch::Tensor>* each) const {
-  const torch::Tensor coords0 = coordinate_grid(a.features.size(2), a.features.size(3), device_);
+  const torch::Tensor coords0 =
+      coordinate_grid(a.correlation.heights[0], a.correlation.widths[0], device_);
   const torch::Tensor context_zr = a.context_gates.slice(1, 0, 2 * kHidden);
   const torch::Tensor context_q = a.context_gates.slice(1, 2 * kHidden);
   torch::Tensor coords1 = coords0, hidden = a.hidden;

@@ -27,32 +27,54 @@ struct Padding {
 torch::Tensor image_tensor(const cv::Mat& image, const Padding& padding,
                            const torch::Device& device);
 
+// A frame's fnet features as both sides of a correlation, cell-major ([cells, 128], row-major
+// cells of the 1/8 grid) at the pyramid's 4 levels: level l pooled l times by avg_pool2d(2, 2).
+// Pooling a correlation map over b's cells equals correlating with b's pooled features (both
+// are linear), so these are all a frame contributes to the original CorrBlock's pyramid.
+struct CorrelationFeatures {
+  std::vector<torch::Tensor> levels;  // [h_l * w_l, 128] each
+  std::vector<int64_t> heights, widths;
+};
+
 // The per-frame part of a pair, at 1/8 of the padded image.
 struct Encoding {
-  torch::Tensor features;  // fnet, [1, 128, h, w]
+  CorrelationFeatures correlation;  // from fnet
   // From cnet, only when asked for (a frame that a flow starts from):
   torch::Tensor hidden;         // the GRU's initial state tanh(cnet[:96]), [1, 96, h, w]
   torch::Tensor context_gates;  // what relu(cnet[96:]) and the biases add to the GRU's z, r
                                 // and q convolutions, the same in every iteration [1, 288, h, w]
 };
 
-// The all-pairs correlation of a's features with b's, fmap_a^T fmap_b / sqrt(128), and its
-// pooled levels: level l is [h*w, 1, h_b / 2^l, w_b / 2^l] (avg_pool2d(2, 2) of level l - 1).
+// The original CorrBlock (4 levels, radius 3) from a to b: for each of a's cells,
+// corr = fmap_a . fmap_b / sqrt(128) over b's cells, pooled per level, looked up in a window
+// around where the cell is thought to be in b.
 class CorrelationPyramid {
  public:
   static constexpr int kLevels = 4;
   static constexpr int kRadius = 3;
   static constexpr int kChannels = kLevels * (2 * kRadius + 1) * (2 * kRadius + 1);  // 196
 
-  CorrelationPyramid(const torch::Tensor& features_a, const torch::Tensor& features_b);
+  static CorrelationFeatures features(const torch::Tensor& fmap);  // fmap: [1, 128, h, w]
+
+  CorrelationPyramid(const CorrelationFeatures& a, const CorrelationFeatures& b);
+
   // The 196 correlation features at `coords` ([1, 2, h, w], x then y, in 1/8-grid pixels of b):
   // per level a 7x7 window, channel a*7 + b sampling (x + d[a], y + d[b]), d = -3..3,
-  // bilinear with zeros outside (grid_sample, align_corners=True). [1, 196, h, w].
+  // bilinear with zeros outside, as grid_sample(align_corners=True). [1, 196, h, w].
+  // On the CPU the correlations are computed where they are sampled, 4 x 64 dot products a
+  // cell (its 49 offsets are whole cells, so one 8x8 grid of bilinear corners per level),
+  // instead of materialising the h*w x h*w volume (about 200 MB a direction at KITTI size,
+  // freshly page-faulted for every pair); elsewhere it is lookup_by_grid_sample.
   torch::Tensor lookup(const torch::Tensor& coords) const;
+  // The original's way: each level materialised as [h*w, 1, h_l, w_l] and read by grid_sample.
+  torch::Tensor lookup_by_grid_sample(const torch::Tensor& coords) const;
 
  private:
-  std::vector<torch::Tensor> levels_;
-  torch::Tensor offsets_;  // [1, 7, 7, 2]: offsets_[0][a][b] = (d[a], d[b])
+  torch::Tensor volume(int level) const;  // [h*w, 1, h_l, w_l]
+  torch::Tensor lookup_on_cpu(const torch::Tensor& coords) const;
+
+  CorrelationFeatures queries_, keys_;  // a's (level 0 used) and b's
+  std::vector<torch::Tensor> volumes_;  // off the CPU: each level's volume, made once
 };
 
 class Network {
@@ -63,7 +85,7 @@ class Network {
 
   const torch::Device& device() const { return device_; }
 
-  // image: [1, 3, H, W] RGB 0..255, H and W multiples of 8. The raw encoder outputs, for tests.
+  // image: [1, 3, H, W] RGB 0..255, H and W multiples of 8. The raw encoder outputs.
   torch::Tensor features(const torch::Tensor& image) const;  // [1, 128, H/8, W/8]
   torch::Tensor context(const torch::Tensor& image) const;   // [1, 160, H/8, W/8]
 
