@@ -21,6 +21,7 @@
 #include "deep/keypoint_features.h"
 #include "deep/runtime.h"
 #include "io/image.h"
+#include "matching/allocator.h"
 #include "support/npy.h"
 #include "support/shared_data.h"
 
@@ -181,6 +182,17 @@ class AlikedReference : public ::testing::TestWithParam<std::string> {
   }
 };
 
+// The dense feature map [1, D, rows, cols] over rows [row_begin, row_end) and columns
+// [col_begin, col_end), every step-th.
+torch::Tensor dense_features(const FeaturePyramid& features, int64_t row_begin, int64_t row_end,
+                             int64_t col_begin, int64_t col_end, int64_t step) {
+  const torch::Tensor rows = torch::arange(row_begin, row_end, step, torch::kLong);
+  const torch::Tensor cols = torch::arange(col_begin, col_end, step, torch::kLong);
+  const auto grid = torch::meshgrid({rows, cols}, "ij");
+  const torch::Tensor values = features_at(features, grid[1].reshape(-1), grid[0].reshape(-1));
+  return values.view({1, rows.size(0), cols.size(0), -1}).permute({0, 3, 1, 2});
+}
+
 TEST_P(AlikedReference, ScoreAndFeatureMaps) {
   const Reference ref = reference();
   for (int i = 0; i < 2; ++i) {
@@ -189,13 +201,11 @@ TEST_P(AlikedReference, ScoreAndFeatureMaps) {
     std::printf("%s score_map%d: max |diff| %.2g (bound 2e-5)\n", variant().c_str(), i, score);
     EXPECT_LE(score, 2e-5f);
   }
-  const torch::Tensor features = outputs().maps[0].features;
-  const float strided =
-      max_difference(features.index({Slice(), Slice(), Slice(0, {}, 8), Slice(0, {}, 8)}),
-                     ref.file("feature_map0_stride8.npy"));
-  const float crop =
-      max_difference(features.index({Slice(), Slice(), Slice(104, 136), Slice(144, 176)}),
-                     ref.file("feature_map0_crop.npy"));
+  const FeaturePyramid& features = outputs().maps[0].features;
+  const float strided = max_difference(dense_features(features, 0, 240, 0, 320, 8),
+                                       ref.file("feature_map0_stride8.npy"));
+  const float crop = max_difference(dense_features(features, 104, 136, 144, 176, 1),
+                                    ref.file("feature_map0_crop.npy"));
   std::printf("%s feature map: stride-8 grid max |diff| %.2g, crop %.2g (bound 1e-5)\n",
               variant().c_str(), strided, crop);
   EXPECT_LE(strided, 1e-5f);
@@ -352,6 +362,27 @@ TEST_P(AlikedReference, GrayInputIsRgbWithEqualChannels) {
   EXPECT_LT(difference, 1e-5f);
 }
 
+// The feature map at pixels is the original's dense map (levels upsampled, concatenated,
+// normalised, cropped) also where the padding puts the image off the padded frame's corner.
+TEST_P(AlikedReference, FeaturesAtPixelsAreTheDenseMapOfAPaddedImage) {
+  c10::InferenceMode inference;
+  const int64_t height = 70, width = 90;  // padded to 96 x 96: top 13, left 3
+  const torch::Tensor image =
+      input(1).index({Slice(), Slice(), Slice(20, 20 + height), Slice(30, 30 + width)});
+  const FeaturePyramid features = net().dense_maps(image).features;
+  ASSERT_EQ(features.top, 13);
+  ASSERT_EQ(features.left, 3);
+  std::vector<torch::Tensor> levels;
+  for (const torch::Tensor& level : features.levels)
+    levels.push_back(
+        torch::upsample_bilinear2d(level.permute({2, 0, 1}).unsqueeze(0), {96, 96}, true));
+  const torch::Tensor dense =
+      torch::nn::functional::normalize(torch::cat(levels, 1),
+                                       torch::nn::functional::NormalizeFuncOptions().dim(1))
+          .index({Slice(), Slice(), Slice(13, 13 + height), Slice(3, 3 + width)});
+  EXPECT_LT(max_difference(dense_features(features, 0, height, 0, width, 1), dense), 1e-6f);
+}
+
 INSTANTIATE_TEST_SUITE_P(Variants, AlikedReference, ::testing::Values("t16", "n16"),
                          [](const auto& info) { return info.param; });
 
@@ -495,6 +526,7 @@ TEST(AlikedSpeed, PerPairTimesAtTumAndKittiResolution) {
   if (!std::getenv("MATCHLOC_ALIKED_TIMING")) GTEST_SKIP() << "set MATCHLOC_ALIKED_TIMING=1";
   MATCHLOC_REQUIRE_SHARED("data/kitti/sequences/07/image_0/000010.png");
   set_torch_threads(2);
+  keep_freed_memory_for_reuse();  // as the CLI and the benchmarks do
   const cv::Mat tum[2] = {tum_frame(0, false), tum_frame(1, false)};
   const auto kitti = [](int frame) {
     char name[64];

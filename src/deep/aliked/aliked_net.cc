@@ -197,16 +197,21 @@ AlikedNet::AlikedNet(const std::string& weights_path, const std::string& variant
   for (int level = 0; level < 4; ++level)
     reduce_[level] = load_conv(weights, "conv" + std::to_string(level + 1),
                                {level_channels[level], dim_ / 4, 1, 1, 0, false});
-  const ConvShape head[4] = {{dim_, 8, 1, 1, 0, false},
-                             {8, 4, 3, 1, 1, false},
-                             {4, 4, 3, 1, 1, false},
-                             {4, 1, 3, 1, 1, false}};
-  for (int layer = 0; layer < 4; ++layer)
-    score_head_[layer] = load_conv(weights, "score_head." + std::to_string(2 * layer), head[layer]);
-  desc_offset_[0] =
+  const Conv2d first_score = load_conv(weights, "score_head.0", {dim_, 8, 1, 1, 0, false});
+  for (int level = 0; level < 4; ++level)
+    score_first_[level].weight = first_score.weight.narrow(1, level * dim_ / 4, dim_ / 4).clone();
+  const ConvShape head[3] = {
+      {8, 4, 3, 1, 1, false}, {4, 4, 3, 1, 1, false}, {4, 1, 3, 1, 1, false}};
+  for (int layer = 0; layer < 3; ++layer)
+    score_head_[layer] =
+        load_conv(weights, "score_head." + std::to_string(2 * layer + 2), head[layer]);
+  const Conv2d patch_offsets =
       load_conv(weights, "desc_head.offset_conv.0", {dim_, 2 * kSamplePoints, 3, 1, 0, true});
-  desc_offset_[1] = load_conv(weights, "desc_head.offset_conv.2",
-                              {2 * kSamplePoints, 2 * kSamplePoints, 1, 1, 0, true});
+  desc_offset_[0] = {patch_offsets.weight.permute({0, 2, 3, 1}).reshape({2 * kSamplePoints, -1}),
+                     patch_offsets.bias};
+  const Conv2d mixing = load_conv(weights, "desc_head.offset_conv.2",
+                                  {2 * kSamplePoints, 2 * kSamplePoints, 1, 1, 0, true});
+  desc_offset_[1] = {mixing.weight.view({2 * kSamplePoints, 2 * kSamplePoints}), mixing.bias};
   desc_sample_weight_ =
       weights.take("desc_head.sf_conv.weight", {dim_, dim_, 1, 1}).view({dim_, dim_});
   desc_aggregation_ = weights.take("desc_head.agg_weights", {kSamplePoints, dim_, dim_})
@@ -226,8 +231,9 @@ void AlikedNet::to(const torch::Device& device) {
     to_device(block->downsample, device);
   }
   for (Conv2d& conv : reduce_) to_device(conv, device);
+  for (Conv2d& conv : score_first_) to_device(conv, device);
   for (Conv2d& conv : score_head_) to_device(conv, device);
-  for (Conv2d& conv : desc_offset_) to_device(conv, device);
+  for (Linear& linear : desc_offset_) to_device(linear, device);
   desc_sample_weight_ = moved(desc_sample_weight_, device);
   desc_aggregation_ = moved(desc_aggregation_, device);
 }
@@ -249,24 +255,56 @@ DenseMaps AlikedNet::dense_maps(const torch::Tensor& image, StageTimes* times) c
 
   const std::vector<int64_t> full = {x1.size(2), x1.size(3)};
   const torch::Tensor* encoded[4] = {&x1, &x2, &x3, &x4};
-  std::vector<torch::Tensor> levels;
+  DenseMaps maps;
+  torch::Tensor score;
   for (int level = 0; level < 4; ++level) {
-    torch::Tensor reduced = gate(reduce_[level](*encoded[level]));
-    levels.push_back(level == 0 ? reduced : torch::upsample_bilinear2d(reduced, full, true));
+    const torch::Tensor reduced = gate(reduce_[level](*encoded[level]));
+    const torch::Tensor part = score_first_[level](reduced);
+    if (level == 0)
+      score = part;
+    else
+      score.add_(torch::upsample_bilinear2d(part, full, true));
+    maps.features.levels[level] = reduced[0].permute({1, 2, 0}).contiguous();
   }
-  const torch::Tensor aggregated = torch::cat(levels, 1);
-  torch::Tensor score = aggregated;
-  for (int layer = 0; layer < 4; ++layer) {
-    score = score_head_[layer](score);
-    if (layer < 3) score = gate(score);
-  }
-  const auto crop = [&](const torch::Tensor& map) {
-    return pad_h || pad_w
-               ? map.index({Slice(), Slice(), Slice(top, top + height), Slice(left, left + width)})
-               : map;
+  for (const Conv2d& layer : score_head_) score = layer(gate(score));
+  maps.scores = score.sigmoid_()
+                    .index({Slice(), Slice(), Slice(top, top + height), Slice(left, left + width)})
+                    .contiguous();
+  maps.features.top = top;
+  maps.features.left = left;
+  maps.features.height = height;
+  maps.features.width = width;
+  return maps;
+}
+
+torch::Tensor features_at(const FeaturePyramid& features, const torch::Tensor& x,
+                          const torch::Tensor& y) {
+  const torch::Tensor& full = features.levels[0];
+  const int64_t full_height = full.size(0), full_width = full.size(1), channels = full.size(2);
+  const torch::Tensor row = y + features.top, col = x + features.left;
+  std::vector<torch::Tensor> parts = {
+      full.view({-1, channels}).index_select(0, row * full_width + col)};
+  // upsample_bilinear2d with align_corners: source = destination (in - 1) / (out - 1), in float.
+  const auto source = [](const torch::Tensor& destination, int64_t in, int64_t out) {
+    const float scale = out > 1 ? static_cast<float>(in - 1) / static_cast<float>(out - 1) : 0.f;
+    const torch::Tensor position = destination.to(torch::kFloat32) * scale;
+    const torch::Tensor low = position.to(torch::kLong);
+    const torch::Tensor high = (low + 1).clamp_max(in - 1);
+    return std::tuple{low, high, (position - low).clamp_(0, 1).unsqueeze(1)};
   };
-  return {crop(score.sigmoid_()),
-          crop(F::normalize(aggregated, F::NormalizeFuncOptions().p(2).dim(1)))};
+  for (int level = 1; level < 4; ++level) {
+    const torch::Tensor& map = features.levels[level];
+    const int64_t h = map.size(0), w = map.size(1);
+    const torch::Tensor rows = map.view({-1, channels});
+    const auto [y0, y1, fy] = source(row, h, full_height);
+    const auto [x0, x1, fx] = source(col, w, full_width);
+    const auto at = [&](const torch::Tensor& yy, const torch::Tensor& xx) {
+      return rows.index_select(0, yy * w + xx);
+    };
+    parts.push_back((1 - fy) * ((1 - fx) * at(y0, x0) + fx * at(y0, x1)) +
+                    fy * ((1 - fx) * at(y1, x0) + fx * at(y1, x1)));
+  }
+  return F::normalize(torch::cat(parts, 1), F::NormalizeFuncOptions().p(2).dim(1));
 }
 
 Keypoints detect_keypoints(const torch::Tensor& scores, const DetectionOptions& options,
@@ -308,7 +346,7 @@ Keypoints detect_keypoints(const torch::Tensor& scores, const DetectionOptions& 
         {pixel.select(1, 1).clamp(0, height - 1), pixel.select(1, 0).clamp(0, width - 1)});
     normalised = normalised.index({inside});
   }
-  const torch::Tensor sampled = F::grid_sample(scores, normalised.view({1, 1, -1, 2}),
+  const torch::Tensor sampled = F::grid_sample(scores, normalised.reshape({1, 1, -1, 2}),
                                                F::GridSampleFuncOptions()
                                                    .mode(torch::kBilinear)
                                                    .padding_mode(torch::kZeros)
@@ -320,54 +358,68 @@ torch::Tensor to_pixels(const torch::Tensor& normalised, int64_t width, int64_t 
   return align_corners_extent(width, height, normalised.device()) * (normalised + 1) / 2;
 }
 
-Descriptors AlikedNet::describe(const torch::Tensor& features,
+Descriptors AlikedNet::describe(const FeaturePyramid& features,
                                 const torch::Tensor& keypoints) const {
-  const int64_t height = features.size(2), width = features.size(3), n = keypoints.size(0);
-  const torch::Tensor map = features[0];  // [D, H, W]
-  if (n == 0)
-    return {torch::zeros({0, dim_}, features.options()),
-            torch::zeros({0, kSamplePoints, 2}, features.options())};
-  const torch::Tensor extent = align_corners_extent(width, height, features.device());
+  // Blocks of keypoints keep the sampled features (73 pixels of D channels per keypoint) small.
+  constexpr int64_t kBlock = 512;
+  std::vector<torch::Tensor> descriptors, offsets;
+  for (int64_t begin = 0; begin < keypoints.size(0); begin += kBlock) {
+    const Descriptors block = describe_block(
+        features, keypoints.narrow(0, begin, std::min(kBlock, keypoints.size(0) - begin)));
+    descriptors.push_back(block.descriptors);
+    offsets.push_back(block.offsets);
+  }
+  if (descriptors.empty())
+    return {torch::zeros({0, dim_}, keypoints.options()),
+            torch::zeros({0, kSamplePoints, 2}, keypoints.options())};
+  return {torch::cat(descriptors), torch::cat(offsets)};
+}
+
+Descriptors AlikedNet::describe_block(const FeaturePyramid& features,
+                                      const torch::Tensor& keypoints) const {
+  const int64_t height = features.height, width = features.width, n = keypoints.size(0);
+  const torch::Tensor extent = align_corners_extent(width, height, keypoints.device());
   const torch::Tensor position = (keypoints / 2 + 0.5) * extent;  // [N, 2] pixels (x, y)
   const torch::Tensor pixel = position.to(torch::kLong);
 
   // The 3x3 patch at the truncated position, its corner clamped into the map as the original's
-  // pure-PyTorch get_patches does (no zero padding).
-  const torch::Tensor index_options = torch::arange(3, pixel.options()).view({1, 1, 3});
+  // pure-PyTorch get_patches does (no zero padding); rows of [N, 9 D] in (ky, kx, d) order.
+  const torch::Tensor steps = torch::arange(3, pixel.options());
   const torch::Tensor corner_x = (pixel.select(1, 0) - 1).clamp(0, width - 4).view({n, 1, 1});
   const torch::Tensor corner_y = (pixel.select(1, 1) - 1).clamp(0, height - 4).view({n, 1, 1});
-  const torch::Tensor rows = (corner_y + index_options.view({1, 3, 1})).expand({n, 3, 3});
-  const torch::Tensor cols = (corner_x + index_options).expand({n, 3, 3});
-  const torch::Tensor patches =  // [D, N * 9] -> [N, D * 9] in the conv weight's order
-      map.index({Slice(), rows.reshape(-1), cols.reshape(-1)})
-          .view({dim_, n, 9})
-          .permute({1, 0, 2})
-          .reshape({n, dim_ * 9});
+  const torch::Tensor patches =
+      features_at(features, (corner_x + steps.view({1, 1, 3})).expand({n, 3, 3}).reshape(-1),
+                  (corner_y + steps.view({1, 3, 1})).expand({n, 3, 3}).reshape(-1))
+          .view({n, 9 * dim_});
   const double limit = std::max(height, width) / 4.0;
-  const Conv2d& first = desc_offset_[0];
-  const Conv2d& second = desc_offset_[1];
-  const torch::Tensor hidden =
-      gate(torch::addmm(first.bias, patches, first.weight.view({-1, dim_ * 9}).t()));
   const torch::Tensor offset_channels =  // channels 0..15: x, 16..31: y
-      torch::addmm(second.bias, hidden, second.weight.view({2 * kSamplePoints, -1}).t())
-          .clamp_(-limit, limit);
+      desc_offset_[1](gate(desc_offset_[0](patches))).clamp_(-limit, limit);
   const torch::Tensor offsets = offset_channels.view({n, 2, kSamplePoints}).permute({0, 2, 1});
 
-  const torch::Tensor grid =
-      (2.0 * (position.unsqueeze(1) + offsets) / extent - 1).reshape({1, n * kSamplePoints, 1, 2});
-  const torch::Tensor sampled = F::grid_sample(features, grid,
-                                               F::GridSampleFuncOptions()
-                                                   .mode(torch::kBilinear)
-                                                   .padding_mode(torch::kZeros)
-                                                   .align_corners(true))
-                                    .view({dim_, n * kSamplePoints});
-  const torch::Tensor transformed = gate(desc_sample_weight_.mm(sampled));  // [D, N * M]
-  const torch::Tensor per_keypoint =  // [N, M * D]: sample-major, as agg_weights [M, D, D]
-      transformed.view({dim_, n, kSamplePoints})
-          .permute({1, 2, 0})
-          .reshape({n, kSamplePoints * dim_});
+  // grid_sample (bilinear, align_corners, zeros outside the image) of the feature map at the
+  // sample points, with the original's round trip through the normalised frame.
+  const torch::Tensor grid = 2.0 * (position.unsqueeze(1) + offsets) / extent - 1;
+  const torch::Tensor source = ((grid + 1) / 2 * extent).reshape({-1, 2});  // [N M, 2]
+  const torch::Tensor low = source.floor();
+  const torch::Tensor fraction = source - low;
+  // The four corners (dx, dy) = (0, 0), (1, 0), (0, 1), (1, 1) of every sample: [4, N M].
+  const torch::Tensor x =
+      low.select(1, 0).to(torch::kLong) + torch::tensor({0, 1, 0, 1}, pixel.options()).view({4, 1});
+  const torch::Tensor y =
+      low.select(1, 1).to(torch::kLong) + torch::tensor({0, 0, 1, 1}, pixel.options()).view({4, 1});
+  const torch::Tensor fx = fraction.select(1, 0), fy = fraction.select(1, 1);
+  const torch::Tensor weight =
+      torch::stack({(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy}) *
+      ((x >= 0) & (x < width) & (y >= 0) & (y < height));
+  const torch::Tensor corners =
+      features_at(features, x.clamp(0, width - 1).view(-1), y.clamp(0, height - 1).view(-1));
+  const torch::Tensor sampled =
+      (corners.view({4, n * kSamplePoints, dim_}) * weight.unsqueeze(2)).sum(0);
+  // sf_conv and SELU, then agg_weights over (sample point, channel).
+  const torch::Tensor transformed = gate(sampled.mm(desc_sample_weight_.t()));  // [N M, D]
   const torch::Tensor descriptors =
-      F::normalize(per_keypoint.mm(desc_aggregation_), F::NormalizeFuncOptions().p(2).dim(1));
+      F::normalize(transformed.view({n, kSamplePoints * dim_}).mm(desc_aggregation_),
+                   F::NormalizeFuncOptions().p(2).dim(1));
   return {descriptors, offsets};
 }
 
