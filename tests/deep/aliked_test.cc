@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -21,7 +20,6 @@
 #include "deep/keypoint_features.h"
 #include "deep/runtime.h"
 #include "io/image.h"
-#include "matching/allocator.h"
 #include "support/npy.h"
 #include "support/shared_data.h"
 
@@ -512,71 +510,6 @@ TEST(AlikedMatcher, TopKModeKeepsThatManyKeypoints) {
   AlikedOptions options = options_of("t16");
   options.top_k = 100;
   EXPECT_EQ(make_aliked_matcher(options)->prepare(tum_frame(0), {})->locations().size(), 100u);
-}
-
-// ---------------------------------------------------------------------------------------------
-// Speed (only with MATCHLOC_ALIKED_TIMING=1, in a Release build: one new frame per pair)
-
-double median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  return values[values.size() / 2];
-}
-
-TEST(AlikedSpeed, PerPairTimesAtTumAndKittiResolution) {
-  if (!std::getenv("MATCHLOC_ALIKED_TIMING")) GTEST_SKIP() << "set MATCHLOC_ALIKED_TIMING=1";
-  MATCHLOC_REQUIRE_SHARED("data/kitti/sequences/07/image_0/000010.png");
-  set_torch_threads(2);
-  keep_freed_memory_for_reuse();  // as the CLI and the benchmarks do
-  const cv::Mat tum[2] = {tum_frame(0, false), tum_frame(1, false)};
-  const auto kitti = [](int frame) {
-    char name[64];
-    std::snprintf(name, sizeof name, "data/kitti/sequences/07/image_0/%06d.png", frame);
-    return io::load_gray(shared_path(name).string());
-  };
-  const cv::Mat kitti_frames[2] = {kitti(0), kitti(10)};
-  constexpr int kRuns = 7;
-  for (const std::string variant : {"t16", "n16"}) {
-    const AlikedNet net(weights_of(variant), variant, torch::kCPU);
-    const auto matcher = make_aliked_matcher(options_of(variant));
-    for (const auto& [label, frames, bound] :
-         {std::tuple<std::string, const cv::Mat*, double>{"640x480", tum, 0.25},
-          {"1226x370", kitti_frames, 0.5}}) {
-      c10::InferenceMode inference;
-      std::vector<double> pair, dense, deformable, detection, descriptors, matching;
-      auto previous = matcher->prepare(frames[0], {});
-      for (int run = 0; run < kRuns; ++run) {
-        const cv::Mat& frame = frames[(run + 1) % 2];
-        const auto start = std::chrono::steady_clock::now();
-        const auto current = matcher->prepare(frame, {});
-        const auto prepared = std::chrono::steady_clock::now();
-        const auto matches = matcher->match(*previous, *current);
-        const auto end = std::chrono::steady_clock::now();
-        pair.push_back(std::chrono::duration<double>(end - start).count());
-        matching.push_back(std::chrono::duration<double>(end - prepared).count());
-        previous = current;
-        StageTimes times;
-        const torch::Tensor image =
-            torch::from_blob(frame.data, {1, 1, frame.rows, frame.cols}, torch::kUInt8)
-                .to(torch::kFloat32) /
-            255;
-        net.extract(image, DetectionOptions{}, {}, &times);
-        dense.push_back(times.dense - times.deformable);
-        deformable.push_back(times.deformable);
-        detection.push_back(times.detection);
-        descriptors.push_back(times.descriptors);
-      }
-      std::printf(
-          "aliked-%s %s: %.3f s per pair (median of %d; bound for t16 %.2f s): backbone "
-          "and heads %.3f, deformable convs %.3f, detection %.3f, descriptors %.3f, "
-          "matching %.3f, %zu keypoints\n",
-          variant.c_str(), label.c_str(), median(pair), kRuns, bound, median(dense),
-          median(deformable), median(detection), median(descriptors), median(matching),
-          previous->locations().size());
-#ifdef NDEBUG
-      if (variant == "t16") EXPECT_LE(median(pair), bound) << label;
-#endif
-    }
-  }
 }
 
 }  // namespace

@@ -1,6 +1,5 @@
 #include "deep/aliked/aliked_net.h"
 
-#include <chrono>
 #include <map>
 
 #include "core/error.h"
@@ -27,26 +26,6 @@ Channels channels_of(const std::string& variant) {
   if (found == known.end())
     throw InputError("aliked", "unknown variant '" + variant + "' (known: t16, n16)");
   return found->second;
-}
-
-// Adds the seconds from construction to destruction to *total, when total is given.
-class Stopwatch {
- public:
-  explicit Stopwatch(double* total) : total_(total), start_(std::chrono::steady_clock::now()) {}
-  ~Stopwatch() {
-    if (total_)
-      *total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  }
-  Stopwatch(const Stopwatch&) = delete;
-  Stopwatch& operator=(const Stopwatch&) = delete;
-
- private:
-  double* total_;
-  std::chrono::steady_clock::time_point start_;
-};
-
-double* field(StageTimes* times, double StageTimes::*member) {
-  return times ? &(times->*member) : nullptr;
 }
 
 // SELU in place on a fresh tensor (the original's gate is nn.SELU(inplace=True)).
@@ -141,15 +120,14 @@ torch::Tensor deform_conv3x3(const torch::Tensor& x, const torch::Tensor& offset
   return result.view({batch, out, h, w});
 }
 
-torch::Tensor AlikedNet::EncoderConv::operator()(const torch::Tensor& x, StageTimes* times) const {
+torch::Tensor AlikedNet::EncoderConv::operator()(const torch::Tensor& x) const {
   if (!offset.weight.defined()) return conv(x);
-  Stopwatch watch(field(times, &StageTimes::deformable));
   const double limit = std::max(x.size(2), x.size(3)) / 4.0;
   return deform_conv3x3(x, offset(x).clamp_(-limit, limit), conv.weight, conv.bias);
 }
 
-torch::Tensor AlikedNet::ResBlock::operator()(const torch::Tensor& x, StageTimes* times) const {
-  torch::Tensor out = conv2(gate(conv1(x, times)), times);
+torch::Tensor AlikedNet::ResBlock::operator()(const torch::Tensor& x) const {
+  torch::Tensor out = conv2(gate(conv1(x)));
   return gate(out.add_(downsample(x)));
 }
 
@@ -238,8 +216,7 @@ void AlikedNet::to(const torch::Device& device) {
   desc_aggregation_ = moved(desc_aggregation_, device);
 }
 
-DenseMaps AlikedNet::dense_maps(const torch::Tensor& image, StageTimes* times) const {
-  Stopwatch watch(field(times, &StageTimes::dense));
+DenseMaps AlikedNet::dense_maps(const torch::Tensor& image) const {
   const int64_t height = image.size(2), width = image.size(3);
   // Replicate-padded to a multiple of 32, split as the original's InputPadder.
   const int64_t pad_h = (32 - height % 32) % 32, pad_w = (32 - width % 32) % 32;
@@ -249,9 +226,9 @@ DenseMaps AlikedNet::dense_maps(const torch::Tensor& image, StageTimes* times) c
                      : image;
   const Conv2d& first = image.size(1) == 1 ? block1_conv1_gray_ : block1_conv1_;
   const torch::Tensor x1 = gate(block1_conv2_(gate(first(padded))));
-  const torch::Tensor x2 = block2_(torch::avg_pool2d(x1, 2, 2), times);
-  const torch::Tensor x3 = block3_(torch::avg_pool2d(x2, 4, 4), times);
-  const torch::Tensor x4 = block4_(torch::avg_pool2d(x3, 4, 4), times);
+  const torch::Tensor x2 = block2_(torch::avg_pool2d(x1, 2, 2));
+  const torch::Tensor x3 = block3_(torch::avg_pool2d(x2, 4, 4));
+  const torch::Tensor x4 = block4_(torch::avg_pool2d(x3, 4, 4));
 
   const std::vector<int64_t> full = {x1.size(2), x1.size(3)};
   const torch::Tensor* encoded[4] = {&x1, &x2, &x3, &x4};
@@ -424,14 +401,9 @@ Descriptors AlikedNet::describe_block(const FeaturePyramid& features,
 }
 
 Extracted AlikedNet::extract(const torch::Tensor& image, const DetectionOptions& options,
-                             const torch::Tensor& allowed, StageTimes* times) const {
-  const DenseMaps maps = dense_maps(image, times);
-  Keypoints keypoints;
-  {
-    Stopwatch watch(field(times, &StageTimes::detection));
-    keypoints = detect_keypoints(maps.scores, options, allowed);
-  }
-  Stopwatch watch(field(times, &StageTimes::descriptors));
+                             const torch::Tensor& allowed) const {
+  const DenseMaps maps = dense_maps(image);
+  const Keypoints keypoints = detect_keypoints(maps.scores, options, allowed);
   const torch::Tensor pixels = to_pixels(keypoints.normalised, image.size(3), image.size(2));
   return {pixels.cpu(), keypoints.scores.cpu(),
           describe(maps.features, keypoints.normalised).descriptors};

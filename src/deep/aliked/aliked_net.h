@@ -25,14 +25,6 @@ namespace matchloc::deep::aliked {
 torch::Tensor deform_conv3x3(const torch::Tensor& x, const torch::Tensor& offset,
                              const torch::Tensor& weight, const torch::Tensor& bias = {});
 
-// Seconds spent per stage, for profiling (CPU timings: nothing waits for a GPU).
-struct StageTimes {
-  double dense = 0;       // backbone, aggregation and score head, the deformable convs included
-  double deformable = 0;  // of which the deformable convolutions (offsets, sampling, matmul)
-  double detection = 0;
-  double descriptors = 0;
-};
-
 // What the dense feature map is made of: the encoder's four levels reduced to D / 4 channels
 // (conv1..conv4 and SELU) on the padded image; the map at a pixel is level 0 there and levels
 // 1..3 upsampled bilinearly (align_corners) to it, concatenated and L2-normalised.
@@ -95,12 +87,12 @@ class AlikedNet {
   int64_t descriptor_size() const { return dim_; }
 
   // image: [1, 3, H, W] RGB or [1, 1, H, W] gray (as three equal RGB channels), values in 0..1.
-  DenseMaps dense_maps(const torch::Tensor& image, StageTimes* times = nullptr) const;
+  DenseMaps dense_maps(const torch::Tensor& image) const;
   // SDDH at the normalised keypoints of detect_keypoints on these features.
   Descriptors describe(const FeaturePyramid& features, const torch::Tensor& keypoints) const;
   // All of the above for one image; allowed as for detect_keypoints.
   Extracted extract(const torch::Tensor& image, const DetectionOptions& options,
-                    const torch::Tensor& allowed = {}, StageTimes* times = nullptr) const;
+                    const torch::Tensor& allowed = {}) const;
 
  private:
   // A 3x3 convolution of the encoder with its BatchNorm folded in; deformable where `offset` is
@@ -108,12 +100,12 @@ class AlikedNet {
   struct EncoderConv {
     Conv2d conv;
     Conv2d offset;
-    torch::Tensor operator()(const torch::Tensor& x, StageTimes* times) const;
+    torch::Tensor operator()(const torch::Tensor& x) const;
   };
   struct ResBlock {
     EncoderConv conv1, conv2;
     Conv2d downsample;
-    torch::Tensor operator()(const torch::Tensor& x, StageTimes* times) const;
+    torch::Tensor operator()(const torch::Tensor& x) const;
   };
   EncoderConv load_encoder_conv(Weights& weights, const std::string& block, int index, int64_t in,
                                 int64_t out, bool deformable) const;
