@@ -28,9 +28,9 @@ struct MatcherOptions {
   int flow_iterations = 12;    // raft: update iterations
 };
 
-// Classical: "sift", "orb", "akaze", "dis". Learned (built with LibTorch): "aliked"
-// (= "aliked-t16"), "aliked-n16", "raft". Throws InputError
-// for an unknown name (listing the known ones) and for missing or wrong weights.
+// Classical: "sift", "orb", "akaze", "dis". Learned (built with LibTorch): "loftr-coarse",
+// "loftr", "xfeat", "xfeat-onnx" (fixed 640x480), "aliked" (= "aliked-t16"), "aliked-n16", "raft".
+// Throws InputError for an unknown name (listing the known ones) and for missing or wrong weights.
 //
 // Confidence of a match, 0.5 where a match becomes as likely right as wrong: sparse matchers give
 // 1 - 0.5 (d1 / d2) / ratio (d1, d2: distances to the best and second-best descriptor of the

@@ -6,7 +6,9 @@
 
 #include "core/error.h"
 #include "deep/aliked/aliked.h"
+#include "deep/loftr/loftr.h"
 #include "deep/raft/raft.h"
+#include "deep/xfeat/xfeat.h"
 
 namespace matchloc {
 namespace {
@@ -44,6 +46,19 @@ std::string weights_for(const std::string& matcher, const MatcherOptions& option
                                     tried + "; set MATCHLOC_MODELS to a folder of models)");
 }
 
+std::unique_ptr<Matcher> loftr(deep::LoftrVariant variant, const std::string& name,
+                               const std::vector<std::string>& fallbacks, const std::string& note,
+                               const MatcherOptions& o) {
+  deep::LoftrOptions options;
+  options.variant = variant;
+  std::vector<std::string> candidates = {deep::default_loftr_weights(variant)};
+  candidates.insert(candidates.end(), fallbacks.begin(), fallbacks.end());
+  options.weights = weights_for(name, o, candidates, note);
+  options.device = o.device;
+  options.refine = o.refine;
+  return deep::make_loftr_matcher(options);
+}
+
 std::unique_ptr<Matcher> aliked(const std::string& variant, const MatcherOptions& o) {
   deep::AlikedOptions options;
   options.variant = variant;
@@ -52,6 +67,15 @@ std::unique_ptr<Matcher> aliked(const std::string& variant, const MatcherOptions
   options.device = o.device;
   if (o.max_features > 0) options.max_keypoints = o.max_features;
   return deep::make_aliked_matcher(options);
+}
+
+deep::XFeatOptions xfeat_options(const std::string& matcher, const std::string& file,
+                                 const MatcherOptions& o) {
+  deep::XFeatOptions options;
+  options.weights = weights_for(matcher, o, {"xfeat/" + file});
+  options.device = o.device;
+  if (o.max_features > 0) options.top_k = o.max_features;
+  return options;
 }
 
 const char* const kRandomRaft =
@@ -73,6 +97,27 @@ deep::RaftOptions raft_options(const MatcherOptions& o) {
 
 std::vector<std::pair<std::string, MatcherFactory>> learned_matcher_factories() {
   return {
+      {"xfeat",
+       [](const MatcherOptions& o) {
+         return deep::make_xfeat_matcher(xfeat_options("xfeat", "xfeat.safetensors", o));
+       }},
+      {"xfeat-onnx",
+       [](const MatcherOptions& o) {
+         return deep::make_xfeat_onnx_matcher(xfeat_options("xfeat-onnx", "xfeat.onnx", o));
+       }},
+      {"loftr-coarse",
+       [](const MatcherOptions& o) {
+         return loftr(deep::LoftrVariant::coarse, "loftr-coarse", {}, "", o);
+       }},
+      {"loftr",
+       [](const MatcherOptions& o) {
+         return loftr(deep::LoftrVariant::full, "loftr",
+                      {"loftr-outdoor-random/loftr_outdoor_random_q8.safetensors"},
+                      "seeded random weights, for checking the port only: its matches are "
+                      "meaningless; convert the official outdoor_ds.ckpt with "
+                      "tools/convert_weights.py",
+                      o);
+       }},
       {"aliked", [](const MatcherOptions& o) { return aliked("t16", o); }},
       {"aliked-t16", [](const MatcherOptions& o) { return aliked("t16", o); }},
       {"aliked-n16", [](const MatcherOptions& o) { return aliked("n16", o); }},

@@ -12,7 +12,8 @@
 namespace matchloc {
 namespace {
 
-const std::vector<std::string> kLearned = {"aliked", "aliked-t16", "aliked-n16", "raft"};
+const std::vector<std::string> kLearned = {"xfeat",  "xfeat-onnx", "loftr-coarse", "loftr",
+                                           "aliked", "aliked-t16", "aliked-n16",   "raft"};
 
 // A blurred random texture and the same texture shifted right by `shift` pixels.
 cv::Mat texture(cv::Size size, int shift) {
@@ -31,24 +32,30 @@ TEST(LearnedMatchers, AreListedAfterTheClassicalOnes) {
 }
 
 // With the shipped weights every learned matcher finds a pure image shift: its matches agree
-// with it (median error below 1 px), except the random-weight models, which only have to run.
+// with it (median error below 1.5 px: xfeat's keypoints lie on the pixel grid and are often 1 px
+// off, as its detector's 8-pixel cells do not follow a 6-pixel shift), except the random-weight
+// models, which only have to run.
 TEST(LearnedMatchers, LoadTheirDefaultWeightsAndMatchAShiftedImage) {
   MATCHLOC_REQUIRE_SHARED("models/aliked-t16/aliked-t16.safetensors");
   configure_threads(2);
+  // Small images keep the Debug build quick; the ONNX export of xfeat takes 640x480 only.
   const cv::Mat a = texture({320, 256}, 0), b = texture({320, 256}, 6);
+  const cv::Mat vga_a = texture({640, 480}, 0), vga_b = texture({640, 480}, 6);
   MatcherOptions options;
   options.flow_iterations = 2;  // raft: enough to run every part, quick in a Debug build
   for (const std::string& name : kLearned) {
     const auto matcher = make_matcher(name, options);
     EXPECT_EQ(matcher->name().rfind(name.substr(0, 5), 0), 0u) << name;
     EXPECT_THROW(matcher->prepare(cv::Mat(), {}), std::invalid_argument) << name;
-    const auto matches = matcher->match(*matcher->prepare(a, {}), *matcher->prepare(b, {}));
-    if (name == "raft") continue;  // random weights here
+    const bool vga = name == "xfeat-onnx";
+    const auto matches = matcher->match(*matcher->prepare(vga ? vga_a : a, {}),
+                                        *matcher->prepare(vga ? vga_b : b, {}));
+    if (name == "raft" || name == "loftr") continue;  // random weights here
     ASSERT_GE(matches.size(), 20u) << name;
     std::vector<float> errors;
     for (const Match& m : matches) errors.push_back(cv::norm(m.b - m.a - cv::Point2f(6, 0)));
     std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
-    EXPECT_LT(errors[errors.size() / 2], 1.f) << name << ": " << matches.size() << " matches";
+    EXPECT_LT(errors[errors.size() / 2], 1.5f) << name << ": " << matches.size() << " matches";
   }
 }
 
@@ -56,7 +63,7 @@ TEST(LearnedMatchers, RejectWrongWeightsAndDevices) {
   MATCHLOC_REQUIRE_SHARED("models/xfeat/xfeat.safetensors");
   MatcherOptions options;
   options.weights = testing::shared_path("models/xfeat/xfeat.safetensors").string();
-  for (const std::string name : {"aliked", "raft"}) {
+  for (const std::string name : {"loftr-coarse", "loftr", "aliked", "raft"}) {
     try {
       make_matcher(name, options);
       ADD_FAILURE() << name << " accepted xfeat's weights";

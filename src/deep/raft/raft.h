@@ -12,15 +12,21 @@
 //                      and from b to a, samples the forward flow on a grid and gives each match
 //                      the confidence 1 / (1 + (e / fb_tolerance_px)^2) of its forward-backward
 //                      error e, as the "dis" matcher does.
+// At KITTI size (1226x370, padded to 1232x376) on 2 CPU threads a pair costs about 2.7 CPU
+// seconds: 0.24 for the new frame's encoders, 1.1 for each direction's 12 updates (15 ms of
+// each update is the correlation lookup); about 1.4 s of wall time on two free cores (CPU time
+// / 2: the machine it was measured on was shared with other jobs). backward_iterations trades
+// the backward check's accuracy for time (6: 1.9 CPU s a pair).
 //
 // Weights: a .safetensors of RAFT-small's state dict without the "module." prefix, loaded
 // strictly (all 106 tensors, names and shapes checked). The official checkpoint raft-small.pth
 // (models.zip of the RAFT repository's download_models.sh) is a DataParallel dict whose names
 // start with "module."; convert it once with
 //     tools/convert_weights.py raft-small.pth raft-small.safetensors
-// which strips that prefix. ../shared/models/raft-small holds only seeded random weights in this
-// layout (raft_small_random_q8.safetensors), on which the port is checked tensor for tensor
-// against the original.
+// which strips that prefix (the matcher factory looks for raft-small/raft-small.safetensors in
+// the models folder; --weights gives any other path). ../shared/models/raft-small holds only seeded
+// random weights in this layout (raft_small_random_q8.safetensors), on which the port is checked
+// tensor for tensor against the original.
 #pragma once
 
 #include <memory>
