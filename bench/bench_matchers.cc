@@ -391,8 +391,14 @@ int run(Settings settings, bool set_given) {
     const std::string& name = settings.matchers[m];
     for (std::size_t s = 0; s < sets.size(); ++s) {
       const auto start = Clock::now();
-      std::vector<std::vector<PairRecord>> records =
-          run_pairs(*matchers[m], sets[s], estimators, settings.per_pair);
+      std::vector<std::vector<PairRecord>> records;
+      try {
+        records = run_pairs(*matchers[m], sets[s], estimators, settings.per_pair);
+      } catch (const InputError& e) {  // e.g. an image size the model does not take
+        std::printf("bench_matchers: %s skipped on %s: %s\n", name.c_str(), sets[s].name.c_str(),
+                    e.what());
+        continue;
+      }
       for (std::size_t e = 0; e < estimators.size(); ++e)
         tables[s][e].push_back(summarise(name, estimators[e].name, std::move(records[e])));
       std::fprintf(stderr, "bench_matchers: %s on %s: %.0f s\n", name.c_str(), sets[s].name.c_str(),
@@ -458,6 +464,8 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   app.add_option("--device", settings.matcher.device, "learned matchers: cpu or cuda");
   app.add_option("--max-features", settings.matcher.max_features, "0: each matcher's default");
+  CLI::Option* no_refine = app.add_flag(
+      "--no-refine", "loftr-coarse: matches at the cell centres, without the sub-pixel tracking");
   app.add_option("--method", settings.method, "ransac, magsac or gc-ransac");
   app.add_option("--threshold", settings.pose.threshold_px, "RANSAC threshold, px");
   app.add_option("--prob", settings.pose.prob, "RANSAC confidence");
@@ -468,6 +476,7 @@ int main(int argc, char** argv) {
   app.add_flag("--per-pair", settings.per_pair, "print a line per pair");
   app.add_option("--json", settings.json, "write the summaries and every pair's numbers here");
   CLI11_PARSE(app, argc, argv);
+  settings.matcher.refine = no_refine->count() == 0;
 
   try {
     return run(settings, set_option->count() > 0);
