@@ -5,9 +5,15 @@ target_compile_definitions(bench_stage1 PRIVATE MATCHLOC_SHARED_DIR="${MATCHLOC_
 matchloc_set_warnings(bench_stage1)
 set_target_properties(bench_stage1 PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
-add_executable(bench_matchers bench_matchers.cc pair_sets.cc)
-target_link_libraries(bench_matchers PRIVATE matchloc_pose matchloc_matchers matchloc_eval
-  matchloc_io nlohmann_json::nlohmann_json CLI11::CLI11)
+# Image pairs with ground truth (sequences, SuperGlue pair lists); a library for its tests.
+add_library(matchloc_bench_pairs STATIC pair_sets.cc)
+target_include_directories(matchloc_bench_pairs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(matchloc_bench_pairs PUBLIC matchloc_matching matchloc_io)
+matchloc_set_warnings(matchloc_bench_pairs)
+
+add_executable(bench_matchers bench_matchers.cc)
+target_link_libraries(bench_matchers PRIVATE matchloc_bench_pairs matchloc_pose matchloc_matchers
+  matchloc_eval matchloc_io nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_definitions(bench_matchers PRIVATE MATCHLOC_SHARED_DIR="${MATCHLOC_SHARED_DIR}")
 if(MATCHLOC_WITH_TORCH)
   # deep/runtime.h only (plain C++): the OpenMP wait policy is set before LibTorch loads.

@@ -1,0 +1,1 @@
+matchloc_test(test_bench_pair_sets SOURCES pair_sets_test.cc DEPS matchloc_bench_pairs)
