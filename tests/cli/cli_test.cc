@@ -98,6 +98,25 @@ TEST(Cli, UnknownMatcherListsTheKnownOnes) {
       "sift");
 }
 
+#ifdef MATCHLOC_WITH_TORCH
+TEST(Cli, WrongOrTruncatedWeightsAreBadInput) {
+  const fs::path dir = make_folder("cli-weights");
+  const std::string run = "run " + dir.string() + " -o " + (dir / "out").string() + " -q";
+  write_file(dir / "cut.safetensors", "\x40\x00\x00\x00\x00\x00\x00\x00{\"a\"");
+  expect_bad_input(
+      run_cli(run + " --matcher xfeat --weights " + (dir / "cut.safetensors").string()),
+      (dir / "cut.safetensors").string());
+  expect_bad_input(
+      run_cli(run + " --matcher aliked --weights " + (dir / "none.safetensors").string()),
+      (dir / "none.safetensors").string());
+  MATCHLOC_REQUIRE_SHARED("models/xfeat/xfeat.onnx");
+  const std::string xfeat =
+      matchloc::testing::shared_path("models/xfeat/xfeat.safetensors").string();
+  expect_bad_input(run_cli(run + " --matcher loftr-coarse --weights " + xfeat), xfeat);
+  expect_bad_input(run_cli(run + " --matcher xfeat-onnx"), "fixed at 640x480");
+}
+#endif
+
 TEST(Cli, BadCalibrationIsBadInput) {
   const fs::path dir = make_folder("cli-calib");
   write_file(dir / "camera.json", R"({"fx": -5, "fy": 100, "cx": 80, "cy": 60})");
