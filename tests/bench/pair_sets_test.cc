@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
+#include "support/input_error.h"
 #include "support/shared_data.h"
 
 namespace matchloc::bench {
@@ -93,14 +94,9 @@ TEST(SuperGluePairs, MalformedLinesAreNamedByFileAndLine) {
   };
   for (const auto& [line, expected] : cases) {
     const auto list = write_list("superglue-bad-line", good + "\n" + line + "\n");
-    try {
-      superglue_pairs(list.string(), folder.string());
-      ADD_FAILURE() << "accepted: " << line;
-    } catch (const InputError& e) {
-      const std::string message = e.what();
-      EXPECT_NE(message.find(list.string() + ":2"), std::string::npos) << message;
-      EXPECT_NE(message.find(expected), std::string::npos) << message;
-    }
+    SCOPED_TRACE(line);
+    testing::expect_input_error([&] { superglue_pairs(list.string(), folder.string()); },
+                                {list.string() + ":2", expected});
   }
   EXPECT_THROW(
       superglue_pairs(write_list("superglue-empty", "# nothing\n").string(), folder.string()),

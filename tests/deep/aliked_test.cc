@@ -20,6 +20,7 @@
 #include "deep/keypoint_features.h"
 #include "deep/runtime.h"
 #include "io/image.h"
+#include "support/input_error.h"
 #include "support/npy.h"
 #include "support/shared_data.h"
 
@@ -387,21 +388,12 @@ INSTANTIATE_TEST_SUITE_P(Variants, AlikedReference, ::testing::Values("t16", "n1
 // ---------------------------------------------------------------------------------------------
 // Weights
 
-void expect_input_error_naming(const std::function<void()>& load, const std::string& path) {
-  try {
-    load();
-    ADD_FAILURE() << "loaded " << path;
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
-  }
-}
-
 TEST(AlikedWeights, AnotherVariantsFileIsRejectedNamingIt) {
   MATCHLOC_REQUIRE_SHARED("models/aliked-t16");
   const std::string t16 = weights_of("t16");
-  expect_input_error_naming([&] { AlikedNet(t16, "n16", torch::kCPU); }, t16);
-  expect_input_error_naming([&] { AlikedNet(weights_of("n16"), "t16", torch::kCPU); },
-                            weights_of("n16"));
+  testing::expect_input_error([&] { AlikedNet(t16, "n16", torch::kCPU); }, {t16});
+  testing::expect_input_error([&] { AlikedNet(weights_of("n16"), "t16", torch::kCPU); },
+                              {weights_of("n16")});
 }
 
 TEST(AlikedWeights, ATruncatedFileIsRejectedNamingIt) {
@@ -413,7 +405,7 @@ TEST(AlikedWeights, ATruncatedFileIsRejectedNamingIt) {
     const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
     std::ofstream(copy, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   }
-  expect_input_error_naming([&] { AlikedNet(copy, "t16", torch::kCPU); }, copy);
+  testing::expect_input_error([&] { AlikedNet(copy, "t16", torch::kCPU); }, {copy});
 }
 
 TEST(AlikedWeights, UnknownVariantIsAnInputError) {

@@ -4,8 +4,8 @@
 
 #include <fstream>
 #include <map>
-#include <set>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "core/error.h"
 #include "deep/keypoint_features.h"
@@ -13,6 +13,7 @@
 #include "deep/runtime.h"
 #include "deep/tensor_image.h"
 #include "deep/weights.h"
+#include "support/input_error.h"
 #include "support/shared_data.h"
 
 namespace matchloc::deep {
@@ -47,13 +48,7 @@ TEST(Weights, TakesCheckedTensorsAndRejectsMismatches) {
   EXPECT_TRUE(torch::equal(weights.take("fc.weight", {4, 3}), w));
   EXPECT_THROW(weights.take("fc.weight", {3, 4}), InputError);
   EXPECT_THROW(weights.take("conv.weight", {4, 3}), InputError);
-  try {
-    weights.expect_all_taken();
-    ADD_FAILURE() << "an unused tensor was accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("fc.bias"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
-  }
+  testing::expect_input_error([&] { weights.expect_all_taken(); }, {"fc.bias", path});
   weights.skip("fc.bias");
   EXPECT_NO_THROW(weights.expect_all_taken());
 }

@@ -16,6 +16,7 @@
 #include "deep/runtime.h"
 #include "io/sequence.h"
 #include "matching/allocator.h"
+#include "support/input_error.h"
 #include "support/shared_data.h"
 
 namespace matchloc::deep {
@@ -228,12 +229,8 @@ TEST_F(LoftrMatcher, RejectsBadOptionsAndInputs) {
   LoftrOptions options;
   EXPECT_THROW(make_loftr_matcher(options), InputError);  // no weights file
   options.weights = shared_path(kOutdoorWeights).string();
-  try {
-    make_loftr_matcher(options);
-    ADD_FAILURE() << "the full model's weights were taken for the coarse one";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(options.weights), std::string::npos) << e.what();
-  }
+  // The full model's weights for the coarse one.
+  testing::expect_input_error([&] { make_loftr_matcher(options); }, {options.weights});
   options.weights = shared_path(kCoarseWeights).string();
   for (float threshold : {-0.1f, 1.f, NAN}) {
     options.threshold = threshold;

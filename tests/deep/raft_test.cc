@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "deep/raft/raft_model.h"
 #include "deep/runtime.h"
+#include "support/input_error.h"
 #include "support/npy.h"
 #include "support/shared_data.h"
 
@@ -249,12 +250,7 @@ TEST_F(RaftPublic, WrongWeightsFilesAreInputErrorsNamingTheFile) {
   const auto expect_input_error = [](const std::string& path) {
     RaftOptions raft = options();
     raft.weights = path;
-    try {
-      make_raft_flow(raft);
-      ADD_FAILURE() << path << " was accepted";
-    } catch (const InputError& error) {
-      EXPECT_NE(std::string(error.what()).find(path), std::string::npos) << error.what();
-    }
+    matchloc::testing::expect_input_error([&] { make_raft_flow(raft); }, {path});
   };
   const std::string other = shared_path("models/xfeat/xfeat.safetensors").string();
   if (std::filesystem::exists(other)) expect_input_error(other);

@@ -7,7 +7,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -18,6 +17,7 @@
 #include "deep/runtime.h"
 #include "deep/xfeat/backbone.h"
 #include "deep/xfeat/detection.h"
+#include "support/input_error.h"
 #include "support/npy.h"
 #include "support/shared_data.h"
 
@@ -245,20 +245,11 @@ TEST_F(XFeatMatcher, OtherSizesAreResizedToMultiplesOf32AndScaledBack) {
   }
 }
 
-void expect_input_error_saying(const std::function<void()>& call, const std::string& text) {
-  try {
-    call();
-    ADD_FAILURE() << "no InputError saying " << text;
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
-  }
-}
-
 TEST_F(XFeatMatcher, OnnxRefusesOtherSizes) {
   const auto onnx = make_xfeat_onnx_matcher(options("xfeat.onnx"));
   const cv::Mat kitti_size(370, 1226, CV_8U, cv::Scalar(0));
-  expect_input_error_saying([&] { onnx->prepare(kitti_size, {}); }, "fixed at 640x480");
-  expect_input_error_saying([&] { onnx->prepare(kitti_size, {}); }, "use the matcher 'xfeat'");
+  testing::expect_input_error([&] { onnx->prepare(kitti_size, {}); }, {"fixed at 640x480"});
+  testing::expect_input_error([&] { onnx->prepare(kitti_size, {}); }, {"use the matcher 'xfeat'"});
 }
 
 TEST_F(XFeatMatcher, WrongOrTruncatedWeightsAreInputErrors) {
@@ -266,7 +257,7 @@ TEST_F(XFeatMatcher, WrongOrTruncatedWeightsAreInputErrors) {
   const std::string other = shared_path("models/aliked-t16/aliked-t16.safetensors").string();
   XFeatOptions o = options("xfeat.safetensors");
   o.weights = other;
-  expect_input_error_saying([&] { make_xfeat_matcher(o); }, other);
+  testing::expect_input_error([&] { make_xfeat_matcher(o); }, {other});
 
   const auto dir = matchloc::testing::temp_dir("xfeat-weights");
   const std::string truncated = (dir / "xfeat.safetensors").string();
@@ -276,16 +267,16 @@ TEST_F(XFeatMatcher, WrongOrTruncatedWeightsAreInputErrors) {
     std::ofstream(truncated, std::ios::binary).write(bytes.data(), bytes.size() / 2);
   }
   o.weights = truncated;
-  expect_input_error_saying([&] { make_xfeat_matcher(o); }, truncated);
+  testing::expect_input_error([&] { make_xfeat_matcher(o); }, {truncated});
   std::filesystem::remove_all(dir);
 }
 
 TEST_F(XFeatMatcher, AFileThatIsNotOnnxIsAnInputError) {
   const std::string not_onnx = model_file("xfeat.safetensors");
-  expect_input_error_saying([&] { make_xfeat_onnx_matcher(options("xfeat.safetensors")); },
-                            not_onnx);
+  testing::expect_input_error([&] { make_xfeat_onnx_matcher(options("xfeat.safetensors")); },
+                              {not_onnx});
   const std::string missing = model_file("missing.onnx");
-  expect_input_error_saying([&] { make_xfeat_onnx_matcher(options("missing.onnx")); }, missing);
+  testing::expect_input_error([&] { make_xfeat_onnx_matcher(options("missing.onnx")); }, {missing});
 }
 
 }  // namespace

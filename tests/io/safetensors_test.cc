@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "support/input_error.h"
 #include "support/shared_data.h"
 
 namespace matchloc::io {
@@ -69,13 +70,7 @@ TEST(Safetensors, ConvertsHalfAndBfloat) {
 
 // Every corruption gets an InputError that names the file and says what is wrong.
 void expect_rejected(const std::string& path, const std::string& problem) {
-  try {
-    SafetensorsFile file(path);
-    ADD_FAILURE() << "accepted " << path << ", expected: " << problem;
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find(problem), std::string::npos) << e.what();
-  }
+  testing::expect_input_error([&] { SafetensorsFile file(path); }, {path, problem});
 }
 
 TEST(Safetensors, RejectsBrokenFiles) {

@@ -11,6 +11,7 @@
 #include "io/image.h"
 #include "io/sequence.h"
 #include "io/trajectory_io.h"
+#include "support/input_error.h"
 #include "support/shared_data.h"
 
 namespace matchloc::io {
@@ -30,21 +31,9 @@ void write_image(const fs::path& file, int width = kWidth, int height = kHeight)
   ASSERT_TRUE(cv::imwrite(file.string(), cv::Mat(height, width, CV_8UC1, cv::Scalar(128))));
 }
 
-// Runs `read` and returns the InputError's message; fails the test when nothing is thrown.
-template <typename Read>
-std::string input_error(Read read) {
-  try {
-    read();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return "";
-}
-
 #define EXPECT_INPUT_ERROR(statement, substring)                                   \
   do {                                                                             \
-    const std::string message = input_error([&] { statement; });                   \
+    const std::string message = testing::input_error([&] { statement; });          \
     EXPECT_NE(message.find(substring), std::string::npos)                          \
         << "message '" << message << "' does not contain '" << (substring) << "'"; \
   } while (0)
@@ -125,7 +114,7 @@ TEST(DetectFormat, ExplainsWhatItLookedFor) {
   fs::create_directories(dir / "empty");
   EXPECT_INPUT_ERROR(read(dir / "empty"), "folder is empty");
   write_text(dir / "other/notes.txt", "");
-  const std::string message = input_error([&] { read(dir / "other"); });
+  const std::string message = testing::input_error([&] { read(dir / "other"); });
   for (const char* looked_for : {"rgb.txt", "calib.txt", "sequences/", "frames.csv", ".csv"}) {
     EXPECT_NE(message.find(looked_for), std::string::npos) << message;
   }

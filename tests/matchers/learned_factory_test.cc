@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "matchers/factory.h"
+#include "support/input_error.h"
 #include "support/shared_data.h"
 
 namespace matchloc {
@@ -63,14 +64,8 @@ TEST(LearnedMatchers, RejectWrongWeightsAndDevices) {
   MATCHLOC_REQUIRE_SHARED("models/xfeat/xfeat.safetensors");
   MatcherOptions options;
   options.weights = testing::shared_path("models/xfeat/xfeat.safetensors").string();
-  for (const std::string name : {"loftr-coarse", "loftr", "aliked", "raft"}) {
-    try {
-      make_matcher(name, options);
-      ADD_FAILURE() << name << " accepted xfeat's weights";
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(options.weights), std::string::npos) << e.what();
-    }
-  }
+  for (const std::string name : {"loftr-coarse", "loftr", "aliked", "raft"})
+    testing::expect_input_error([&] { make_matcher(name, options); }, {options.weights});
   options.weights = (testing::temp_dir("learned-missing") / "none.safetensors").string();
   EXPECT_THROW(make_matcher("aliked", options), InputError);
   MatcherOptions tpu;
