@@ -90,10 +90,10 @@ class LoftrMatcher final : public Matcher {
         Net::match_coarse(conf, {grid_a.size.height, grid_a.size.width},
                           {grid_b.size.height, grid_b.size.width}, options_.threshold);
     const std::vector<int64_t> i = to_vector(coarse.i), j = to_vector(coarse.j);
-    const torch::Tensor coarse_conf = coarse.conf.cpu();
+    const torch::Tensor coarse_conf = coarse.conf.to(torch::kCPU, torch::kFloat32).contiguous();
+    const float* conf_of = coarse_conf.data_ptr<float>();
     std::vector<loftr::CellMatch> cells;
-    for (std::size_t m = 0; m < i.size(); ++m)
-      cells.push_back({i[m], j[m], coarse_conf[static_cast<int64_t>(m)].item<float>()});
+    for (std::size_t m = 0; m < i.size(); ++m) cells.push_back({i[m], j[m], conf_of[m]});
 
     std::vector<Match> matches;
     if (options_.refine && net_.config().fine_level && !cells.empty()) {
