@@ -61,6 +61,18 @@ PairSample render_pair() {
   sample.flow.forEach<cv::Vec2f>([](cv::Vec2f& f, const int*) {
     if (!synth::flow_known(f)) f = cv::Vec2f::all(std::numeric_limits<float>::quiet_NaN());
   });
+  // Off centre, as calibrated principal points are, so that the mirror's cx -> (W - 1) - cx
+  // shows in the reprojection: cut 24 columns and 8 rows off the left and top of everything
+  // (flow is a difference of pixels, so it stays). The views into the renders are not
+  // continuous in memory, which the augmentations have to handle too.
+  const cv::Rect off_centre(24, 8, options.width - 24, options.height - 8);
+  for (cv::Mat* m :
+       {&sample.image_a, &sample.image_b, &sample.depth_a, &sample.depth_b, &sample.flow})
+    *m = (*m)(off_centre);
+  sample.camera.cx -= off_centre.x;
+  sample.camera.cy -= off_centre.y;
+  sample.camera.width = off_centre.width;
+  sample.camera.height = off_centre.height;
   // A stage-1 estimate 1 degree and a little translation off the truth.
   sample.stage1.R =
       rotation_about(Eigen::Vector3d(0.2, 1, 0.1).normalized(), kDegree) * sample.target.R;
@@ -253,7 +265,7 @@ TEST(RotateSecondCamera, CropIsCommonCentredAndShiftsThePrincipalPoint) {
 
 TEST(CentredValidCrop, KeepsOnlyWarpedPixelsAndIsTheLargest) {
   const Eigen::Matrix3d K = rendered_pair().camera.K();
-  const cv::Size size(320, 240);
+  const cv::Size size(rendered_pair().camera.width, rendered_pair().camera.height);
   std::mt19937 rng(7);
   for (int trial = 0; trial < 20; ++trial) {
     const Eigen::Matrix3d H = K * random_small_rotation(RotationOptions{5}, rng) * K.inverse();
@@ -264,7 +276,8 @@ TEST(CentredValidCrop, KeepsOnlyWarpedPixelsAndIsTheLargest) {
       const double x = p.x() / p.z(), y = p.y() / p.z();
       return x >= 0 && y >= 0 && x <= size.width - 1 && y <= size.height - 1;
     };
-    EXPECT_EQ(crop.x + crop.width / 2, size.width / 2);
+    EXPECT_EQ(2 * crop.x + crop.width, size.width);  // centred
+    EXPECT_EQ(2 * crop.y + crop.height, size.height);
     bool all_inside = true, grown_inside = true;
     for (int v = crop.y; v < crop.y + crop.height; ++v)
       for (int u = crop.x; u < crop.x + crop.width; ++u) all_inside &= source_inside(u, v);

@@ -69,7 +69,9 @@ void PhotometricOptions::validate() const {
 
 cv::Mat photometric(const cv::Mat& image, const PhotometricOptions& options, std::mt19937& rng) {
   options.validate();
-  CV_Assert(image.depth() == CV_8U);
+  if (image.type() != CV_8UC1 && image.type() != CV_8UC3)
+    throw InputError("photometric",
+                     "the image must be CV_8UC1 or CV_8UC3, not " + cv::typeToString(image.type()));
   cv::Mat work;
   image.convertTo(work, CV_32F);
   double strength = 0;
@@ -113,6 +115,7 @@ cv::Mat photometric(const cv::Mat& image, const PhotometricOptions& options, std
 }
 
 void photometric(PairSample& sample, const PhotometricOptions& options, std::mt19937& rng) {
+  validate(sample, "photometric");
   sample.image_a = photometric(sample.image_a, options, rng);
   sample.image_b = photometric(sample.image_b, options, rng);
 }

@@ -31,7 +31,8 @@ struct PhotometricOptions {
   void validate() const;
 };
 
-// The image with the effects drawn from `rng` (each one independently); same type and size.
+// The image (CV_8UC1 or CV_8UC3, InputError otherwise) with the effects drawn from `rng`, each
+// independently; same type and size.
 // Soft shadows are random star-shaped polygons, darkened with blurred edges.
 cv::Mat photometric(const cv::Mat& image, const PhotometricOptions& options, std::mt19937& rng);
 
