@@ -3,6 +3,7 @@
 // consistent with each other.
 #pragma once
 
+#include <cmath>
 #include <opencv2/core.hpp>
 #include <string>
 

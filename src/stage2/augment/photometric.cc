@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "core/error.h"
 #include "stage2/augment/option_checks.h"
 
 namespace matchloc::stage2 {
