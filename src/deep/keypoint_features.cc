@@ -90,7 +90,8 @@ std::vector<Match> match_mutual_nearest(const LearnedKeypoints& a, const Learned
   matches.reserve(pairs.size());
   for (std::size_t k = 0; k < pairs.size(); ++k)
     matches.push_back({a.keypoints[pairs[k].first], b.keypoints[pairs[k].second],
-                       std::clamp(similarity[k], 0.f, 1.f)});
+                       std::clamp(similarity[k], 0.f, 1.f), static_cast<int>(pairs[k].first),
+                       static_cast<int>(pairs[k].second)});
   return matches;
 }
 

@@ -80,13 +80,15 @@ std::vector<Match> DisMatcher::match_shifted(const FlowFrame& a, const FlowFrame
   const cv::Rect2f inside(0.f, 0.f, static_cast<float>(b.gray.cols - 1),
                           static_cast<float>(b.gray.rows - 1));
   std::vector<Match> matches;
-  for (const cv::Point2f& p : a.locations()) {
+  const std::vector<cv::Point2f> samples = a.locations();
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const cv::Point2f& p = samples[k];
     const cv::Vec2f f = forward.at<cv::Vec2f>(cvRound(p.y), cvRound(p.x));
     const cv::Point2f q_shifted(p.x + f[0], p.y + f[1]), q = q_shifted + shift;
     if (!inside.contains(q_shifted) || !inside.contains(q) || !allowed(b.mask, q)) continue;
     const cv::Vec2f g = sample(backward, q_shifted);
     const float error = std::hypot(f[0] + g[0], f[1] + g[1]) / fb_tolerance_px_;
-    matches.push_back({p, q, 1.f / (1.f + error * error)});
+    matches.push_back({p, q, 1.f / (1.f + error * error), static_cast<int>(k), Match::kNoFeature});
   }
   return matches;
 }

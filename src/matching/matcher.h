@@ -15,10 +15,16 @@
 namespace matchloc {
 
 // A correspondence between pixel a in the first image and pixel b in the second (distorted
-// pixel coordinates of the images as given), with a confidence in [0, 1].
+// pixel coordinates of the images as given), with a confidence in [0, 1]. index_a / index_b name
+// the features it joins: positions in each frame's FrameFeatures::locations() (a sparse
+// matcher's keypoints; a dense matcher's sample in the first frame), so that matches of
+// consecutive pairs chain into tracks; kNoFeature where the end is no feature of its frame (the
+// second end of a dense match, a LoFTR cell corner tracked to sub-pixel).
 struct Match {
+  static constexpr int kNoFeature = -1;
   cv::Point2f a, b;
   float confidence = 1.f;
+  int index_a = kNoFeature, index_b = kNoFeature;
 };
 
 // What a matcher computes once per frame (keypoints and descriptors, the image for the flow),
@@ -39,6 +45,9 @@ class Matcher {
                                                        const cv::Mat& mask) const = 0;
   // a and b must come from this matcher's prepare (std::invalid_argument otherwise).
   virtual std::vector<Match> match(const FrameFeatures& a, const FrameFeatures& b) const = 0;
+  // The weights file a learned matcher loaded (recorded with its SHA-256 in a run's
+  // config.json); empty for the classical ones.
+  virtual std::string weights_file() const { return {}; }
 };
 
 }  // namespace matchloc

@@ -36,7 +36,7 @@ std::vector<Match> SparseMatcher::match(const FrameFeatures& a, const FrameFeatu
   const auto& fb = features_of<KeypointFeatures>(name_, b);
   std::vector<Match> matches;
   for (const DescriptorMatch& m : match_descriptors(fa.descriptors, fb.descriptors, match_options_))
-    matches.push_back({fa.keypoints[m.a].pt, fb.keypoints[m.b].pt, m.confidence});
+    matches.push_back({fa.keypoints[m.a].pt, fb.keypoints[m.b].pt, m.confidence, m.a, m.b});
   return matches;
 }
 

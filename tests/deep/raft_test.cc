@@ -284,8 +284,10 @@ TEST_F(RaftPublic, BadOptionsAndImagesAreRejected) {
   const auto flow = make_raft_flow(options());
   const cv::Mat image = reference_image(0);
   EXPECT_THROW(flow->estimate(image, image(cv::Rect(0, 0, 200, 192))), std::invalid_argument);
-  EXPECT_THROW(flow->estimate(image(cv::Rect(0, 0, 120, 192)), image(cv::Rect(0, 0, 120, 192))),
-               std::invalid_argument);
+  // Too small for the network: the user's input, named (xfeat does the same).
+  testing::expect_input_error(
+      [&] { flow->estimate(image(cv::Rect(0, 0, 120, 192)), image(cv::Rect(0, 0, 120, 192))); },
+      {"raft", "120x192"});
   cv::Mat wide;
   image.convertTo(wide, CV_16U);
   EXPECT_THROW(flow->estimate(wide, wide), std::invalid_argument);

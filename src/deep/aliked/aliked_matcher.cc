@@ -34,6 +34,7 @@ class AlikedMatcher final : public Matcher {
         detection_{options.score_threshold, options.max_keypoints, options.top_k} {}
 
   std::string name() const override { return "aliked-" + options_.variant; }
+  std::string weights_file() const override { return options_.weights; }
 
   std::shared_ptr<const FrameFeatures> prepare(const cv::Mat& gray,
                                                const cv::Mat& mask) const override {

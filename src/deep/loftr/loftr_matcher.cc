@@ -54,6 +54,7 @@ class LoftrMatcher final : public Matcher {
         confidence_exponent_(std::log(0.5) / std::log(static_cast<double>(options_.threshold))) {}
 
   std::string name() const override { return name_; }
+  std::string weights_file() const override { return options_.weights; }
 
   std::shared_ptr<const FrameFeatures> prepare(const cv::Mat& gray,
                                                const cv::Mat& mask) const override {
@@ -108,13 +109,14 @@ class LoftrMatcher final : public Matcher {
         const auto row = static_cast<int64_t>(m);
         matches.push_back({grid_a.corner(cells[m].i),
                            grid_b.corner(cells[m].j) + cv::Point2f(shift[row][0], shift[row][1]),
-                           cells[m].confidence});
+                           cells[m].confidence, static_cast<int>(cells[m].i), Match::kNoFeature});
       }
     } else if (options_.refine && !net_.config().fine_level) {
       matches = loftr::track_cells(frame_a.tracking, grid_a, frame_b.tracking, grid_b, cells);
     } else {
       for (const loftr::CellMatch& cell : cells)
-        matches.push_back({grid_a.centre(cell.i), grid_b.centre(cell.j), cell.confidence});
+        matches.push_back({grid_a.centre(cell.i), grid_b.centre(cell.j), cell.confidence,
+                           static_cast<int>(cell.i), static_cast<int>(cell.j)});
     }
 
     std::vector<Match> kept;

@@ -25,7 +25,9 @@ Padding padding_for(cv::Size image) {
   const Padding padding(image);
   const cv::Size padded = padding.padded(image);
   if (padded.width < kMinimumPaddedSize || padded.height < kMinimumPaddedSize)
-    throw std::invalid_argument("raft: images must be at least 128x128 pixels");
+    throw InputError("raft", "the image is " + std::to_string(image.width) + "x" +
+                                 std::to_string(image.height) +
+                                 ", raft needs at least 128x128 pixels after padding to 8");
   return padding;
 }
 
@@ -133,7 +135,12 @@ class RaftFlow final : public FlowEstimator {
 class DenseRaftMatcher final : public RaftMatcher {
  public:
   DenseRaftMatcher(const RaftOptions& options, int grid_step, float fb_tolerance_px)
-      : runner_(options), grid_step_(grid_step), fb_tolerance_px_(fb_tolerance_px) {}
+      : runner_(options),
+        weights_(options.weights),
+        grid_step_(grid_step),
+        fb_tolerance_px_(fb_tolerance_px) {}
+
+  std::string weights_file() const override { return weights_; }
 
   std::shared_ptr<const FrameFeatures> prepare(const cv::Mat& gray,
                                                const cv::Mat& mask) const override {
@@ -169,7 +176,7 @@ class DenseRaftMatcher final : public RaftMatcher {
       if (!inside.contains(q)) continue;
       if (!fb.grid.mask.empty() && fb.grid.mask.at<uchar>(cvRound(q.y), cvRound(q.x)) == 0)
         continue;
-      matches.push_back({points[i], q, 0.f});
+      matches.push_back({points[i], q, 0.f, static_cast<int>(i), Match::kNoFeature});
       targets.push_back(q);
     }
     if (matches.empty()) return matches;
@@ -203,6 +210,7 @@ class DenseRaftMatcher final : public RaftMatcher {
   }
 
   Runner runner_;
+  std::string weights_;
   int grid_step_;
   float fb_tolerance_px_;
 };

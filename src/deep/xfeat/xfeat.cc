@@ -33,11 +33,13 @@ class XFeatMatcher final : public Matcher {
       : name_(std::move(name)),
         backbone_(std::move(backbone)),
         fixed_vga_(fixed_vga),
+        weights_(options.weights),
         device_(options.device),
         detection_{options.top_k, options.detection_threshold},
         min_cosine_(options.min_cosine) {}
 
   std::string name() const override { return name_; }
+  std::string weights_file() const override { return weights_; }
 
   std::shared_ptr<const FrameFeatures> prepare(const cv::Mat& gray,
                                                const cv::Mat& mask) const override {
@@ -86,6 +88,7 @@ class XFeatMatcher final : public Matcher {
   std::string name_;
   std::unique_ptr<const Backbone> backbone_;
   bool fixed_vga_;
+  std::string weights_;
   torch::Device device_;
   xfeat::DetectionOptions detection_;
   float min_cosine_;
