@@ -18,11 +18,13 @@ set(MATCHLOC_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "The 
 include(cmake/Warnings.cmake)
 include(cmake/Sanitizers.cmake)
 
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# Eigen::all and index-list slicing (pose/) came with Eigen 3.4.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d video)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of weights files in run configurations
 
 # The learned matchers and optical flow (src/deep) run on LibTorch; everything else builds and
 # tests without it.

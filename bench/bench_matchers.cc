@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_main.h"
 #include "core/error.h"
 #include "core/pose.h"
 #include "eval/relative_pose_auc.h"
@@ -36,6 +37,7 @@
 #include "matchers/factory.h"
 #include "matching/allocator.h"
 #include "pair_sets.h"
+#include "pose/heuristics.h"
 #include "pose/two_view.h"
 #ifdef MATCHLOC_WITH_TORCH
 #include "deep/runtime.h"
@@ -78,23 +80,24 @@ struct PairRecord {
 // How a pair's pose is estimated from its matches.
 struct Estimator {
   std::string name;  // "pipeline" or "plain"
-  PoseOptions options;
+  TwoViewOptions options;
 };
 
 // The protocol's and the challenge's errors of one estimate.
-void score(const TwoViewResult& result, const Pose& truth, PairRecord& record) {
-  if (result.path == PosePath::essential) {
+void score(const TwoViewResult& result, const PairPose& posed, const Pose& truth,
+           PairRecord& record) {
+  if (posed.path == PosePath::essential) {
     const eval::RelativePoseError error =
-        eval::relative_pose_error(result.pose.R, result.direction, truth);
+        eval::relative_pose_error(result.geometry->R, result.geometry->direction, truth);
     record.rotation_deg = error.rotation_deg;
     record.translation_deg = error.translation_deg;
     record.error_deg = error.max_deg();
   }
-  record.r_r = rotation_angle(result.pose.R.transpose() * truth.R);
-  record.r_t = (result.pose.inverse() * truth).t.norm();
+  record.r_r = rotation_angle(posed.pose.R.transpose() * truth.R);
+  record.r_t = (posed.pose.inverse() * truth).t.norm();
   record.matches = result.matches;
-  record.inliers = result.inliers;
-  record.path = result.path;
+  record.inliers = result.estimator_inliers;
+  record.path = posed.path;
 }
 
 // Runs one matcher over a set's pairs in order, preparing each image once and dropping its
@@ -139,11 +142,12 @@ std::vector<std::vector<PairRecord>> run_pairs(const Matcher& matcher, const Pai
     matches = bench::in_first_camera(std::move(matches), first, a.stored, set.images[pair.second],
                                      b.stored);
     for (std::size_t e = 0; e < estimators.size(); ++e) {
-      PoseOptions options = estimators[e].options;
-      options.fixed_translation_m = set.mean_step_m();
-      const TwoViewResult result = estimate_two_view(matches, first.camera, pair.dt, options);
-      record.estimate_ms = result.estimate_ms;
-      score(result, pair.second_from_first, record);
+      HeuristicOptions heuristics;
+      heuristics.constant_m = set.mean_step_m();
+      const auto estimate_start = Clock::now();
+      const TwoViewResult result = estimate_two_view(matches, first.camera, estimators[e].options);
+      record.estimate_ms = ms_since(estimate_start);
+      score(result, apply_heuristics(result, pair.dt, heuristics), pair.second_from_first, record);
       records[e].push_back(record);
       if (per_pair)
         std::printf("  %s %s %s %zu->%zu matches %5d inliers %5d error %7.3f deg R_r %.5f %s\n",
@@ -275,13 +279,13 @@ std::string load_average() {
 // The pipeline's estimator as configured, and the Python reference's alone: findEssentialMat +
 // recoverPose on every match the matcher gives, a pose whenever E has an inlier (SuperGlue's
 // estimate_pose needs 5 matches), no polish, no stationary test.
-std::vector<Estimator> make_estimators(const std::string& which, const PoseOptions& pipeline) {
+std::vector<Estimator> make_estimators(const std::string& which, const TwoViewOptions& pipeline) {
   Estimator plain{"plain", pipeline};
-  plain.options.refine = false;
+  plain.options.polish.enabled = false;
   plain.options.min_confidence = 0;
   plain.options.min_confident_matches = 5;
   plain.options.min_inliers = 1;
-  plain.options.stationary_fraction = kInf;
+  plain.options.stationary.enabled = false;
   if (which == "pipeline") return {{"pipeline", pipeline}};
   if (which == "plain") return {plain};
   return {{"pipeline", pipeline}, plain};
@@ -300,7 +304,7 @@ struct Settings {
   bool per_pair = false;
   std::string json;
   MatcherOptions matcher;
-  PoseOptions pose;
+  TwoViewOptions pose;
 };
 
 // The sets asked for; a built-in set whose data is absent is skipped with one line.
@@ -355,7 +359,7 @@ std::vector<std::string> with_sift_first(const std::vector<std::string>& names) 
 int run(Settings settings, bool set_given) {
   if (!settings.pairs_file.empty() && settings.images_dir.empty())
     throw InputError("--pairs", "needs --images, the folder the pair list's names are in");
-  settings.pose.method = parse_robust_method(settings.method);
+  settings.pose.ransac.method = parse_robust_method(settings.method);
   const std::vector<Estimator> estimators = make_estimators(settings.estimator, settings.pose);
   settings.matchers = with_sift_first(settings.matchers);
   const std::map<std::string, std::string> weights = weights_by_matcher(settings);
@@ -378,9 +382,10 @@ int run(Settings settings, bool set_given) {
       "polish %s, min %d confident matches (confidence >= %.2f), stationary test; plain: "
       "findEssentialMat + recoverPose alone\n",
       settings.threads, cv::getNumThreads(), reuse ? "yes" : "no",
-      to_string(settings.pose.method).c_str(), settings.pose.threshold_px, settings.pose.prob,
-      settings.pose.max_iterations, settings.pose.refine ? "on" : "off",
-      settings.pose.min_confident_matches, settings.pose.min_confidence);
+      to_string(settings.pose.ransac.method).c_str(), settings.pose.ransac.threshold_px,
+      settings.pose.ransac.prob, settings.pose.ransac.max_iterations,
+      settings.pose.polish.enabled ? "on" : "off", settings.pose.min_confident_matches,
+      settings.pose.min_confidence);
   std::printf("load average before: %s\n", load_average().c_str());
   std::fflush(stdout);
 
@@ -415,10 +420,10 @@ int run(Settings settings, bool set_given) {
   if (!settings.json.empty()) {
     nlohmann::json out = {{"threads", settings.threads},
                           {"pose",
-                           {{"method", to_string(settings.pose.method)},
-                            {"threshold_px", settings.pose.threshold_px},
-                            {"prob", settings.pose.prob},
-                            {"refine", settings.pose.refine}}},
+                           {{"method", to_string(settings.pose.ransac.method)},
+                            {"threshold_px", settings.pose.ransac.threshold_px},
+                            {"prob", settings.pose.ransac.prob},
+                            {"polish", settings.pose.polish.enabled}}},
                           {"sets", nlohmann::json::array()}};
     for (std::size_t s = 0; s < sets.size(); ++s) {
       nlohmann::json matchers = nlohmann::json::array();
@@ -467,21 +472,16 @@ int main(int argc, char** argv) {
   CLI::Option* no_refine = app.add_flag(
       "--no-refine", "loftr-coarse: matches at the cell centres, without the sub-pixel tracking");
   app.add_option("--method", settings.method, "ransac, magsac or gc-ransac");
-  app.add_option("--threshold", settings.pose.threshold_px, "RANSAC threshold, px");
-  app.add_option("--prob", settings.pose.prob, "RANSAC confidence");
+  app.add_option("--threshold", settings.pose.ransac.threshold_px, "RANSAC threshold, px");
+  app.add_option("--prob", settings.pose.ransac.prob, "RANSAC confidence");
   app.add_option("--estimator", settings.estimator,
                  "pipeline (estimate_two_view as configured), plain (findEssentialMat + "
                  "recoverPose alone, as the Python reference) or both")
       ->check(CLI::IsMember({"pipeline", "plain", "both"}));
   app.add_flag("--per-pair", settings.per_pair, "print a line per pair");
   app.add_option("--json", settings.json, "write the summaries and every pair's numbers here");
-  CLI11_PARSE(app, argc, argv);
-  settings.matcher.refine = no_refine->count() == 0;
-
-  try {
+  return bench::run_main("bench_matchers", app, argc, argv, [&] {
+    settings.matcher.refine = no_refine->count() == 0;
     return run(settings, set_option->count() > 0);
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "bench_matchers: %s\n", e.what());
-    return 2;
-  }
+  });
 }

@@ -17,13 +17,14 @@
 #include <string>
 #include <vector>
 
+#include "bench_main.h"
 #include "core/error.h"
 #include "core/pose.h"
 #include "io/image.h"
 #include "io/sequence.h"
+#include "matchers/factory.h"
 #include "matching/allocator.h"
-#include "matchers/factory.h"
-#include "matchers/factory.h"
+#include "pose/heuristics.h"
 #include "pose/two_view.h"
 
 namespace {
@@ -80,14 +81,16 @@ struct Settings {
   double speed = 6.08;  // the sequence's mean speed over these frames, m/s
   bool per_pair = false;
   MatcherOptions matcher;
-  PoseOptions pose;
+  TwoViewOptions pose;
 };
 
 std::vector<PairRecord> run_matcher(const std::string& name, const io::Sequence& kitti,
                                     const Settings& settings) {
   const auto matcher = make_matcher(name, settings.matcher);
-  PoseOptions speed_options = settings.pose;
-  speed_options.speed_mps = settings.speed;
+  const HeuristicOptions constant;  // the paper's 10 m
+  HeuristicOptions speed;
+  speed.scale_source = ScaleSource::speed;
+  speed.speed_mps = settings.speed;
   std::map<int, std::shared_ptr<const FrameFeatures>> recent;  // the last kStep frames
   std::vector<PairRecord> records;
   for (int frame = 0; frame < settings.pairs + kStep; ++frame) {
@@ -108,24 +111,25 @@ std::vector<PairRecord> run_matcher(const std::string& name, const io::Sequence&
     recent.erase(first);
     const double dt = kitti.frames[frame].timestamp - kitti.frames[first].timestamp;
     start = Clock::now();
-    const TwoViewResult result = estimate_two_view(matches, kitti.camera, dt, settings.pose);
+    const TwoViewResult result = estimate_two_view(matches, kitti.camera, settings.pose);
     record.ms[3] = ms_since(start);
 
     const std::vector<Pose>& world_from_camera = *kitti.ground_truth;
     const Pose gt = world_from_camera[frame].inverse() * world_from_camera[first];
-    Pose speed_pose = result.pose;  // the translation scales with the magnitude on every path
-    speed_pose.t *= translation_magnitude(dt, speed_options) / settings.pose.fixed_translation_m;
-    record.r_r = rotation_angle(result.pose.R.transpose() * gt.R);
-    record.r_t_fixed = (result.pose.inverse() * gt).t.norm();
-    record.r_t_speed = (speed_pose.inverse() * gt).t.norm();
+    const PairPose fixed_pose = apply_heuristics(result, dt, constant);
+    const PairPose speed_pose = apply_heuristics(result, dt, speed);
+    record.r_r = rotation_angle(fixed_pose.pose.R.transpose() * gt.R);
+    record.r_t_fixed = (fixed_pose.pose.inverse() * gt).t.norm();
+    record.r_t_speed = (speed_pose.pose.inverse() * gt).t.norm();
     record.matches = result.matches;
-    record.inliers = result.inliers;
-    record.path = result.path;
+    record.inliers = result.estimator_inliers;
+    record.path = fixed_pose.path;
     records.push_back(record);
     if (settings.per_pair)
       std::printf("  %s %3d->%3d matches %5d confident %5d inliers %5d R_r %.5f R_t %.2f %s\n",
-                  name.c_str(), first, frame, result.matches, result.confident, result.inliers,
-                  record.r_r, record.r_t_speed, to_string(result.path).c_str());
+                  name.c_str(), first, frame, result.matches, result.confident,
+                  result.estimator_inliers, record.r_r, record.r_t_speed,
+                  to_string(fixed_pose.path).c_str());
   }
   return records;
 }
@@ -167,7 +171,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> matchers = matcher_names();
   std::string method = "ransac";
   int threads = 2;
-  bool no_refine = false;
+  bool no_polish = false;
   CLI::App app{"Stage-1 speed and accuracy on KITTI 07 at 1 Hz"};
   app.add_option("--data", settings.data, "KITTI root (sequences/07, poses/07.txt)");
   app.add_option("--pairs", settings.pairs, "pairs i -> i+10 to run, from i = 0")
@@ -177,16 +181,15 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "OpenCV and BLAS threads");
   app.add_option("--max-features", settings.matcher.max_features);
   app.add_option("--min-confidence", settings.pose.min_confidence);
-  app.add_option("--threshold", settings.pose.threshold_px, "RANSAC threshold, px");
-  app.add_option("--max-iterations", settings.pose.max_iterations, "of the robust estimator");
+  app.add_option("--threshold", settings.pose.ransac.threshold_px, "RANSAC threshold, px");
+  app.add_option("--max-iterations", settings.pose.ransac.max_iterations,
+                 "of the robust estimator");
   app.add_option("--speed", settings.speed, "m/s for the speed * dt translation heuristic");
-  app.add_flag("--no-refine", no_refine, "skip the non-linear polish of the pose");
+  app.add_flag("--no-polish", no_polish, "skip the non-linear polish of the pose");
   app.add_flag("--per-pair", settings.per_pair, "print a line per pair");
-  CLI11_PARSE(app, argc, argv);
-
-  try {
-    settings.pose.method = parse_robust_method(method);
-    settings.pose.refine = !no_refine;
+  return bench::run_main("bench_stage1", app, argc, argv, [&] {
+    settings.pose.ransac.method = parse_robust_method(method);
+    settings.pose.polish.enabled = !no_polish;
     matchloc::configure_threads(threads);
     const bool reuse = keep_freed_memory_for_reuse();
     const io::Sequence kitti = read_kitti(settings.data);
@@ -194,9 +197,9 @@ int main(int argc, char** argv) {
       throw InputError(settings.data, "fewer frames than the pairs asked for");
     std::printf(
         "KITTI 07, %d pairs i -> i+%d, full resolution; cv::setNumThreads(%d) -> %d; "
-        "method %s, threshold %.2f px, refine %s, max_features %d, min_confidence %.2f\n",
+        "method %s, threshold %.2f px, polish %s, max_features %d, min_confidence %.2f\n",
         settings.pairs, kStep, threads, cv::getNumThreads(), method.c_str(),
-        settings.pose.threshold_px, settings.pose.refine ? "on" : "off",
+        settings.pose.ransac.threshold_px, settings.pose.polish.enabled ? "on" : "off",
         settings.matcher.max_features, settings.pose.min_confidence);
     std::printf("freed memory kept for reuse: %s\n", reuse ? "yes" : "no");
     std::printf("load average before: %s\n", load_average().c_str());
@@ -211,9 +214,6 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
     std::printf("load average after: %s\n", load_average().c_str());
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "bench_stage1: %s\n", e.what());
-    return 2;
-  }
-  return 0;
+    return 0;
+  });
 }

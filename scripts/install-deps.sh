@@ -6,6 +6,8 @@ packages=(
   build-essential cmake pkg-config
   libopencv-dev libeigen3-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # SHA-256 of the weights a run used (OUT/config.json).
+  libssl-dev
   # The learned matchers and flow (src/deep) run on LibTorch, which falls back to the reference
   # BLAS (~3.6 GFLOP/s) without OpenBLAS (~95 GFLOP/s with).
   libtorch-dev libopenblas0-pthread

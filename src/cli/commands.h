@@ -24,10 +24,13 @@ struct RunFlags {
   std::string output_format = "tum";
   std::string method = "ransac";
   std::string no_overlap_axis = "y";
+  std::string scale_source = "const";
+  std::string frames;
   std::vector<int> crop;
 };
 void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags);
-void parse_run_flags(const RunFlags& flags, RunRequest& request);
+// Applies the flags that were given on `command` (and only those) and validates the options.
+void parse_run_flags(const CLI::App& command, const RunFlags& flags, RunRequest& request);
 // --seed and --frames, shared by `synth` and `demo`.
 void add_synth_flags(CLI::App& command, synth::SynthOptions& options);
 // Renders a synthetic sequence into out_dir with progress on stderr.

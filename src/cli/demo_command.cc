@@ -26,8 +26,8 @@ void add_demo_command(CLI::App& app) {
     std::cout << "1/2 rendering " << synth_options->frames << " frames into " << sequence_dir
               << std::endl;
     render_sequence(sequence_dir, *synth_options, request->quiet);
-    std::cout << "2/2 estimating the trajectory with " << request->odometry.matcher << std::endl;
-    parse_run_flags(*flags, *request);
+    std::cout << "2/2 estimating the trajectory with " << request->matcher << std::endl;
+    parse_run_flags(*command, *flags, *request);
     request->input = sequence_dir;
     request->out_dir = (root / "run").string();
     run_and_print(*request);

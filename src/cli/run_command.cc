@@ -2,47 +2,55 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "pipeline/run_config.h"
 
 namespace matchloc::cli {
 
 void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags) {
   OdometryOptions& odo = request.odometry;
-  PoseOptions& pose = odo.pose;
+  TwoViewOptions& two_view = odo.two_view;
+  HeuristicOptions& heuristics = odo.heuristics;
   command.add_option("--every", request.read.every, "Keep every N-th frame")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   command.add_option("--phase", request.read.phase, "First frame kept by --every")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  command.add_option("--matcher", odo.matcher, "Matcher: " + CLI::detail::join(matcher_names()))
+  command
+      .add_option("--matcher", request.matcher, "Matcher: " + CLI::detail::join(matcher_names()))
       ->capture_default_str();
-  command.add_option("--weights", odo.matcher_options.weights,
+  command.add_option("--weights", request.matcher_options.weights,
                      "Learned matchers: the weights file (.safetensors; default: the model's file "
                      "under $MATCHLOC_MODELS or ../shared/models)");
-  command.add_option("--device", odo.matcher_options.device, "Learned matchers: cpu or cuda")
+  command.add_option("--device", request.matcher_options.device, "Learned matchers: cpu or cuda")
       ->check(CLI::IsMember({"cpu", "cuda"}))
       ->capture_default_str();
   command
-      .add_option("--max-features", odo.matcher_options.max_features,
+      .add_option("--max-features", request.matcher_options.max_features,
                   "Features per image (default: the matcher's own, sift 8000, orb 3000)")
       ->check(CLI::PositiveNumber);
   command.add_option("--method", flags.method, "Robust estimator: ransac, magsac, gc-ransac")
       ->capture_default_str();
-  command.add_option("--threshold", pose.threshold_px, "RANSAC threshold in pixels")
+  command.add_option("--threshold", two_view.ransac.threshold_px, "RANSAC threshold in pixels")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  command.add_option("--prob", pose.prob, "RANSAC confidence")
+  command.add_option("--prob", two_view.ransac.prob, "RANSAC confidence")
       ->check(CLI::Range(0.5, 1.0))
       ->capture_default_str();
-  command.add_option("--scale", pose.fixed_translation_m, "Translation per pair in metres")
+  command
+      .add_option("--scale-source", flags.scale_source,
+                  "Translation magnitude: const (--scale per pair) or speed (--speed * dt)")
+      ->check(CLI::IsMember({"const", "speed"}))
+      ->capture_default_str();
+  command.add_option("--scale", heuristics.constant_m, "Translation per pair in metres")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   command
-      .add_option("--speed", pose.speed_mps,
-                  "Speed in m/s: translation = speed * dt (replaces --scale)")
+      .add_option("--speed", heuristics.speed_mps,
+                  "Speed in m/s: translation = speed * dt (implies --scale-source speed)")
       ->check(CLI::PositiveNumber);
   command
-      .add_option("--min-confident", pose.min_confident_matches,
+      .add_option("--min-confident", two_view.min_confident_matches,
                   "Fewer confident matches: no overlap, rotate by pi")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
@@ -54,10 +62,11 @@ void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags) {
   command.add_option("--gap", odo.gap_threshold_s, "Flag pairs longer than this many seconds")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  command.add_option("--mask", odo.mask_path, "Mask image: non-zero where features are allowed")
+  command
+      .add_option("--mask", odo.mask.mask_path, "Mask image: non-zero where features are allowed")
       ->check(CLI::ExistingFile);
   command.add_option("--crop", flags.crop, "Use only the rectangle X Y W H")->expected(4);
-  command.add_flag("!--no-static-mask", odo.detect_static_regions,
+  command.add_flag("!--no-static-mask", odo.mask.detect_static_regions,
                    "Do not detect and mask static regions");
   command.add_option("--output-format", flags.output_format, "Trajectory format: tum, kitti, aisg")
       ->check(CLI::IsMember({"tum", "kitti", "aisg"}))
@@ -65,18 +74,31 @@ void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags) {
   command.add_flag("-q,--quiet", request.quiet, "No progress on stderr");
 }
 
-void parse_run_flags(const RunFlags& flags, RunRequest& request) {
-  request.read.format = io::parse_input_format(flags.format);
-  request.output_format = io::parse_trajectory_format(flags.output_format);
-  request.odometry.pose.method = parse_robust_method(flags.method);
-  const int axis = flags.no_overlap_axis[0] - 'x';
-  request.odometry.pose.no_overlap_axis = Eigen::Vector3d::Unit(axis);
+void parse_run_flags(const CLI::App& command, const RunFlags& flags, RunRequest& request) {
+  // Only what was given: the rest keeps the request's values (from --config, or the defaults).
+  const auto given = [&](const char* name) {
+    const CLI::Option* option = command.get_option_no_throw(name);
+    return option != nullptr && option->count() > 0;
+  };
+  if (given("--format")) request.read.format = io::parse_input_format(flags.format);
+  if (given("--frames")) request.read.frames = io::parse_frame_range(flags.frames);
+  if (given("--output-format"))
+    request.output_format = io::parse_trajectory_format(flags.output_format);
+  if (given("--method"))
+    request.odometry.two_view.ransac.method = parse_robust_method(flags.method);
+  HeuristicOptions& heuristics = request.odometry.heuristics;
+  if (given("--speed")) heuristics.scale_source = ScaleSource::speed;
+  if (given("--scale-source")) heuristics.scale_source = parse_scale_source(flags.scale_source);
+  if (given("--no-overlap-axis"))
+    heuristics.no_overlap.axis = Eigen::Vector3d::Unit(flags.no_overlap_axis[0] - 'x');
   if (!flags.crop.empty()) {
     if (flags.crop[2] <= 0 || flags.crop[3] <= 0) {
       throw InputError("--crop", "width and height must be positive");
     }
-    request.odometry.crop = cv::Rect(flags.crop[0], flags.crop[1], flags.crop[2], flags.crop[3]);
+    request.odometry.mask.crop =
+        cv::Rect(flags.crop[0], flags.crop[1], flags.crop[2], flags.crop[3]);
   }
+  request.odometry.validate();
 }
 
 void run_and_print(const RunRequest& request) {
@@ -92,15 +114,31 @@ void add_run_command(CLI::App& app) {
   auto request = std::make_shared<RunRequest>();
   auto flags = std::make_shared<RunFlags>();
   CLI::App* command = app.add_subcommand("run", "Estimate the trajectory of an image sequence");
-  command
-      ->add_option("input", request->input, "Folder, KITTI sequence, TUM folder or challenge CSV")
-      ->required();
+  // First, so that the flags given with it override what the file says (CLI11 runs the options'
+  // callbacks in the order they were added).
+  command->add_option_function<std::string>(
+      "--config",
+      [request](const std::string& path) {
+        const RunRequest base = read_run_config(path);
+        request->input = base.input;
+        request->read = base.read;
+        request->matcher = base.matcher;
+        request->matcher_options = base.matcher_options;
+        request->odometry = base.odometry;
+        request->output_format = base.output_format;
+      },
+      "Repeat a run: its OUT/config.json (flags given with it override the file)");
+  command->add_option("input", request->input,
+                      "Folder, KITTI sequence, TUM folder or challenge CSV (or from --config)");
   command->add_option("--format", flags->format, "Input format: auto, folder, kitti, tum, aisg")
       ->capture_default_str();
   command->add_option("-o,--out", request->out_dir, "Output folder")->required();
+  command->add_option("--frames", flags->frames,
+                      "Only frames A:B of the input (B excluded; either end may be left out)");
   add_run_flags(*command, *request, *flags);
-  command->callback([request, flags] {
-    parse_run_flags(*flags, *request);
+  command->callback([command, request, flags] {
+    if (request->input.empty()) throw InputError("run", "no input given (INPUT or --config FILE)");
+    parse_run_flags(*command, *flags, *request);
     run_and_print(*request);
   });
 }

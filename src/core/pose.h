@@ -5,6 +5,9 @@
 
 namespace matchloc {
 
+// The one pi of the project.
+inline constexpr double kPi = 3.14159265358979323846;
+
 // A rigid transform b_from_a: x_b = R * x_a + t, the convention of OpenCV's R|t (camera from
 // world) and of recoverPose (second camera from first). R is used as stored: readers do not
 // re-orthonormalise, so evaluation reproduces tools that use file matrices verbatim.

@@ -1,6 +1,7 @@
 // Dispatch and detection of the input formats, subsampling, and the steps all readers share.
 #include "io/sequence.h"
 
+#include <algorithm>
 #include <map>
 #include <stdexcept>
 
@@ -41,7 +42,16 @@ Sequence new_sequence(const fs::path& source, const std::string& id) {
 
 void keep_selected(Sequence& sequence, const ReadOptions& options) {
   if (sequence.frames.empty()) throw InputError(sequence.source, "lists no frames");
-  const auto kept = subsample_indices(sequence.frames.size(), options.every, options.phase);
+  const std::size_t count = sequence.frames.size();
+  const std::size_t first = std::min(options.frames.first, count);
+  const std::size_t end = std::clamp(options.frames.end.value_or(count), first, count);
+  std::vector<std::size_t> kept = subsample_indices(end - first, options.every, options.phase);
+  for (std::size_t& k : kept) k += first;
+  if (end - first < count && kept.size() < 2) {
+    throw InputError(sequence.source, "--frames " + to_string(options.frames) + " keeps " +
+                                          std::to_string(kept.size()) + " of its " +
+                                          std::to_string(count) + " frames");
+  }
   if (kept.empty()) {
     throw InputError(sequence.source, "--every " + std::to_string(options.every) + " --phase " +
                                           std::to_string(options.phase) + " keeps none of its " +
@@ -95,6 +105,11 @@ InputFormat parse_input_format(const std::string& name) {
   return it->second;
 }
 
+std::string to_string(InputFormat format) {
+  constexpr const char* kNames[] = {"auto", "folder", "kitti", "tum", "aisg"};  // enum order
+  return kNames[static_cast<int>(format)];
+}
+
 InputFormat detect_input_format(const std::string& path) {
   const fs::path input(path);
   if (!fs::exists(input)) throw InputError(path, "does not exist");
@@ -133,6 +148,28 @@ std::vector<Sequence> read_sequences(const std::string& path, const ReadOptions&
       break;
   }
   throw std::logic_error("read_sequences: unhandled input format");
+}
+
+FrameRange parse_frame_range(const std::string& text, const std::string& where) {
+  const std::size_t colon = text.find(':');
+  const auto bad = [&](const std::string& why) {
+    return InputError(where, "'" + text + "' is not a frame range A:B (" + why + ")");
+  };
+  if (colon == std::string::npos) throw bad("no colon");
+  const auto number = [&](const std::string& part) -> std::optional<std::size_t> {
+    if (part.empty()) return std::nullopt;
+    if (part.find_first_not_of("0123456789") != std::string::npos) throw bad("not a frame number");
+    return static_cast<std::size_t>(std::stoull(part));
+  };
+  FrameRange range;
+  range.first = number(text.substr(0, colon)).value_or(0);
+  range.end = number(text.substr(colon + 1));
+  if (range.end && *range.end <= range.first) throw bad("B must be above A");
+  return range;
+}
+
+std::string to_string(const FrameRange& range) {
+  return std::to_string(range.first) + ":" + (range.end ? std::to_string(*range.end) : "");
 }
 
 std::vector<std::size_t> subsample_indices(std::size_t count, int every, int phase) {

@@ -28,16 +28,27 @@ struct Sequence {
 
 enum class InputFormat { automatic, folder, kitti, tum, aisg };
 InputFormat parse_input_format(const std::string& name);  // throws InputError
+std::string to_string(InputFormat format);
 
 // What `automatic` resolves to: a .csv file -> aisg; a folder with rgb.txt -> tum; with calib.txt
 // and times.txt, or with sequences/ -> kitti; with frames.csv -> folder. Throws InputError for a
 // missing path, an empty folder, or when nothing matches (the message lists what was looked for).
 InputFormat detect_input_format(const std::string& path);
 
+// Frames [first, end) of a sequence, as `--frames A:B` gives them (either end may be left out).
+struct FrameRange {
+  std::size_t first = 0;
+  std::optional<std::size_t> end;  // none: to the last frame
+};
+// "A:B", "A:", ":B"; throws InputError naming `where` for anything else or for B <= A.
+FrameRange parse_frame_range(const std::string& text, const std::string& where = "--frames");
+std::string to_string(const FrameRange& range);
+
 struct ReadOptions {
   InputFormat format = InputFormat::automatic;
   int every = 1;  // keep frames phase, phase + every, phase + 2 every, ...
   int phase = 0;
+  FrameRange frames;  // applied first; every and phase count from its first frame
 };
 
 // Reads every sequence at `path` (the challenge CSV can hold several), keeping the frames that

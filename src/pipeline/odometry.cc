@@ -47,8 +47,8 @@ cv::Mat detect_mask_from_samples(const io::Sequence& sequence, const cv::Size& s
   return detect_static_mask(frames, options);
 }
 
-cv::Mat build_mask(const io::Sequence& sequence, const cv::Size& size,
-                   const OdometryOptions& options, double& static_fraction) {
+cv::Mat build_mask(const io::Sequence& sequence, const cv::Size& size, const MaskOptions& options,
+                   double& static_fraction) {
   cv::Mat mask(size, CV_8U, cv::Scalar(255));
   if (!options.mask_path.empty()) mask &= load_manual_mask(options.mask_path, size);
   if (options.crop) {
@@ -98,19 +98,29 @@ std::optional<DecodedFrame> decode_next(const io::Sequence& sequence, std::size_
 
 }  // namespace
 
-OdometryResult run_odometry(const io::Sequence& sequence, const OdometryOptions& options) {
+void OdometryOptions::validate() const {
+  two_view.validate();
+  heuristics.validate();
+  if (!(gap_threshold_s > 0)) throw InputError("--gap", "the gap threshold must be positive");
+  if (window_frames < 2) throw InputError("--window", "the window holds at least 2 frames");
+}
+
+OdometryResult run_odometry(const io::Sequence& sequence, const Matcher& matcher,
+                            const OdometryOptions& options,
+                            const std::vector<const PairStage*>& stages) {
+  options.validate();
   if (sequence.frames.size() < 2) {
     throw InputError(sequence.source, "a sequence needs at least two frames, it has " +
                                           std::to_string(sequence.frames.size()));
   }
-  const std::unique_ptr<Matcher> matcher = make_matcher(options.matcher, options.matcher_options);
+  const HeuristicStage heuristics(options.heuristics);
 
   OdometryResult result;
   result.trajectory.id = sequence.id;
   std::size_t next = 0;
-  std::optional<DecodedFrame> previous = decode_next(sequence, next, {}, result);
-  if (!previous) throw InputError(sequence.source, "no frame could be decoded");
-  const cv::Size size = previous->gray.size();
+  std::optional<DecodedFrame> first = decode_next(sequence, next, {}, result);
+  if (!first) throw InputError(sequence.source, "no frame could be decoded");
+  const cv::Size size = first->gray.size();
   if (sequence.camera.width > 0 &&
       (sequence.camera.width != size.width || sequence.camera.height != size.height)) {
     throw InputError(sequence.source,
@@ -118,40 +128,55 @@ OdometryResult run_odometry(const io::Sequence& sequence, const OdometryOptions&
                          std::to_string(sequence.camera.height) + " images but the frames are " +
                          std::to_string(size.width) + "x" + std::to_string(size.height));
   }
-  const cv::Mat mask = build_mask(sequence, size, options, result.static_fraction);
+  const cv::Mat mask = build_mask(sequence, size, options.mask, result.static_fraction);
 
-  auto start = Clock::now();
-  std::shared_ptr<const FrameFeatures> previous_features = matcher->prepare(previous->gray, mask);
-  std::vector<Pose> next_from_prev;
-  result.frame_index.push_back(previous->index);
+  FrameWindow window(options.window_frames);
+  const auto frame_of = [&](DecodedFrame&& decoded, std::shared_ptr<const FrameFeatures> f) {
+    return WindowFrame{decoded.index, sequence.frames[decoded.index].timestamp,
+                       std::move(decoded.gray), std::move(f)};
+  };
+  std::shared_ptr<const FrameFeatures> first_features = matcher.prepare(first->gray, mask);
+  window.start(frame_of(std::move(*first), std::move(first_features)));
+  result.frame_index.push_back(window.frames().back().index);
   const std::size_t total_pairs = sequence.frames.size() - 1;
 
   while (std::optional<DecodedFrame> current = decode_next(sequence, next, size, result)) {
-    PairReport pair;
-    pair.from = previous->index;
-    pair.to = current->index;
-    pair.dt = sequence.frames[pair.to].timestamp - sequence.frames[pair.from].timestamp;
-    pair.gap = pair.dt > options.gap_threshold_s || pair.to != pair.from + 1;
-    pair.decode_ms = current->decode_ms;
+    const WindowFrame& previous = window.frames().back();
+    WindowPair pair;
+    PairReport& report = pair.report;
+    report.from = previous.index;
+    report.to = current->index;
+    report.dt = sequence.frames[report.to].timestamp - sequence.frames[report.from].timestamp;
+    report.gap = report.dt > options.gap_threshold_s || report.to != report.from + 1;
+    report.timings.decode_ms = current->decode_ms;
 
+    auto start = Clock::now();
+    std::shared_ptr<const FrameFeatures> features = matcher.prepare(current->gray, mask);
+    report.timings.features_ms = ms_since(start);
     start = Clock::now();
-    std::shared_ptr<const FrameFeatures> features = matcher->prepare(current->gray, mask);
-    pair.features_ms = ms_since(start);
+    pair.matches = matcher.match(*previous.features, *features);
+    report.timings.match_ms = ms_since(start);
     start = Clock::now();
-    const std::vector<Match> matches = matcher->match(*previous_features, *features);
-    pair.match_ms = ms_since(start);
-    pair.geometry = estimate_two_view(matches, sequence.camera, pair.dt, options.pose);
+    report.two_view = estimate_two_view(pair.matches, sequence.camera, options.two_view);
+    report.timings.estimate_ms = ms_since(start);
 
-    next_from_prev.push_back(pair.geometry.pose);
-    result.frame_index.push_back(pair.to);
-    result.pairs.push_back(pair);
-    previous = std::move(current);
-    previous_features = std::move(features);
-    if (options.on_progress) options.on_progress(pair.to, total_pairs);
+    std::optional<PairReport> done =
+        window.push(frame_of(std::move(*current), std::move(features)), std::move(pair));
+    if (done) result.pairs.push_back(std::move(*done));
+    start = Clock::now();
+    heuristics.process(window, sequence.camera);
+    for (const PairStage* stage : stages) stage->process(window, sequence.camera);
+    window.pairs().back().report.timings.stages_ms = ms_since(start);
+
+    result.frame_index.push_back(window.frames().back().index);
+    if (options.on_progress) options.on_progress(window.frames().back().index, total_pairs);
   }
+  for (PairReport& report : window.drain()) result.pairs.push_back(std::move(report));
   if (result.pairs.empty())
     throw InputError(sequence.source, "fewer than two frames could be decoded");
 
+  std::vector<Pose> next_from_prev;
+  for (const PairReport& pair : result.pairs) next_from_prev.push_back(pair.pose.pose);
   result.trajectory.poses = compose_relative(next_from_prev);
   for (std::size_t i : result.frame_index) {
     result.trajectory.stamps.push_back(sequence.frames[i].timestamp);

@@ -10,29 +10,29 @@
 
 #include "core/trajectory.h"
 #include "io/sequence.h"
-#include "matchers/factory.h"
-#include "pose/two_view.h"
+#include "matching/matcher.h"
+#include "pipeline/window.h"
 
 namespace matchloc {
 
-struct OdometryOptions {
-  std::string matcher = "sift";
-  MatcherOptions matcher_options;
-  PoseOptions pose;
+// Where features may be found: a manual mask, a crop, and the static regions (the vehicle's own
+// body) detected over frames sampled across the sequence.
+struct MaskOptions {
   bool detect_static_regions = true;
   std::string mask_path;         // manual mask: non-zero where features are allowed
   std::optional<cv::Rect> crop;  // features only inside this rectangle (pixel coordinates kept)
-  double gap_threshold_s = 5.0;  // a pair longer than this is flagged as a gap
-  // Called after each pair with (pairs done, pairs total).
-  std::function<void(std::size_t, std::size_t)> on_progress;
 };
 
-struct PairReport {
-  std::size_t from = 0, to = 0;  // frame indices into the sequence
-  double dt = 0;
-  bool gap = false;  // dt above the threshold or a skipped frame in between
-  TwoViewResult geometry;
-  double decode_ms = 0, features_ms = 0, match_ms = 0;  // for the new frame `to`
+struct OdometryOptions {
+  TwoViewOptions two_view;
+  HeuristicOptions heuristics;
+  MaskOptions mask;
+  double gap_threshold_s = 5.0;   // a pair longer than this is flagged as a gap
+  std::size_t window_frames = 2;  // frames the stages see (2: the newest pair only)
+  // Called after each pair with (pairs done, pairs total).
+  std::function<void(std::size_t, std::size_t)> on_progress;
+  // Throws InputError naming the option that is out of range.
+  void validate() const;
 };
 
 struct OdometryResult {
@@ -43,8 +43,14 @@ struct OdometryResult {
   double static_fraction = 0;         // share of the image masked as static
 };
 
+// Stage 1 over a sequence with a matcher built once by the caller (weights are loaded once per
+// process, not per sequence): each new frame is decoded and prepared once, matched against the
+// previous one, measured (pose/two_view.h), then given its pose by the heuristics and by the
+// `stages`, in their order, over a window of options.window_frames frames.
 // Throws InputError when the sequence has fewer than two frames, the mask file is unusable or
 // no two frames can be decoded; a single unreadable frame is skipped with a warning.
-OdometryResult run_odometry(const io::Sequence& sequence, const OdometryOptions& options);
+OdometryResult run_odometry(const io::Sequence& sequence, const Matcher& matcher,
+                            const OdometryOptions& options,
+                            const std::vector<const PairStage*>& stages = {});
 
 }  // namespace matchloc

@@ -10,6 +10,7 @@
 #include "eval/plot.h"
 #include "eval/report.h"
 #include "pipeline/progress.h"
+#include "pipeline/run_config.h"
 
 namespace matchloc {
 namespace {
@@ -40,24 +41,41 @@ Trajectory ground_truth_at(const io::Sequence& sequence, const OdometryResult& r
   return truth;
 }
 
+double total_ms(const PairTimings& t) {
+  return t.decode_ms + t.features_ms + t.match_ms + t.estimate_ms + t.stages_ms;
+}
+
 json pair_json(const io::Sequence& sequence, const PairReport& pair) {
-  const TwoViewResult& g = pair.geometry;
+  const TwoViewResult& measured = pair.two_view;
+  json geometry = nullptr;
+  if (measured.geometry) {
+    const MeasuredGeometry& g = *measured.geometry;
+    geometry = {{"model", to_string(g.model)},
+                {"rotation_deg", rotation_angle(g.R) * 180.0 / kPi},
+                {"direction", {g.direction.x(), g.direction.y(), g.direction.z()}},
+                {"inliers", g.inliers.size()},
+                {"cost", g.cost}};
+  }
+  const Pose& pose = pair.pose.pose;
   return {{"from", sequence.frames[pair.from].name},
           {"to", sequence.frames[pair.to].name},
           {"dt_s", pair.dt},
           {"gap", pair.gap},
-          {"path", to_string(g.path)},
-          {"matches", g.matches},
-          {"confident_matches", g.confident},
-          {"inliers", g.inliers},
-          {"rotation_deg", rotation_angle(g.pose.R) * 180.0 / M_PI},
-          {"translation_m", g.pose.t.norm()},
-          {"direction", {g.direction.x(), g.direction.y(), g.direction.z()}},
+          {"path", to_string(pair.pose.path)},
+          {"scale_source", to_string(pair.pose.scale_source)},
+          {"amended_by", pair.amended_by},
+          {"matches", measured.matches},
+          {"confident_matches", measured.confident},
+          {"inliers", measured.estimator_inliers},
+          {"measured", geometry},
+          {"rotation_deg", rotation_angle(pose.R) * 180.0 / kPi},
+          {"translation_m", pose.t.norm()},
           {"ms",
-           {{"decode", pair.decode_ms},
-            {"features", pair.features_ms},
-            {"match", pair.match_ms},
-            {"estimate", g.estimate_ms}}}};
+           {{"decode", pair.timings.decode_ms},
+            {"features", pair.timings.features_ms},
+            {"match", pair.timings.match_ms},
+            {"estimate", pair.timings.estimate_ms},
+            {"stages", pair.timings.stages_ms}}}};
 }
 
 json sequence_json(const io::Sequence& sequence, const OdometryResult& result) {
@@ -66,12 +84,12 @@ json sequence_json(const io::Sequence& sequence, const OdometryResult& result) {
   std::map<std::string, int> paths;
   for (const PairReport& pair : result.pairs) {
     pairs.push_back(pair_json(sequence, pair));
-    decode.push_back(pair.decode_ms);
-    features.push_back(pair.features_ms);
-    match.push_back(pair.match_ms);
-    estimate.push_back(pair.geometry.estimate_ms);
-    total.push_back(pair.decode_ms + pair.features_ms + pair.match_ms + pair.geometry.estimate_ms);
-    ++paths[to_string(pair.geometry.path)];
+    decode.push_back(pair.timings.decode_ms);
+    features.push_back(pair.timings.features_ms);
+    match.push_back(pair.timings.match_ms);
+    estimate.push_back(pair.timings.estimate_ms);
+    total.push_back(total_ms(pair.timings));
+    ++paths[to_string(pair.pose.path)];
   }
   return {{"id", sequence.id},
           {"source", sequence.source},
@@ -87,22 +105,6 @@ json sequence_json(const io::Sequence& sequence, const OdometryResult& result) {
             {"total", median(total)}}},
           {"warnings", result.warnings},
           {"pairs", pairs}};
-}
-
-json options_json(const RunRequest& request) {
-  const OdometryOptions& o = request.odometry;
-  return {{"matcher", o.matcher},
-          {"every", request.read.every},
-          {"phase", request.read.phase},
-          {"method", to_string(o.pose.method)},
-          {"threshold_px", o.pose.threshold_px},
-          {"prob", o.pose.prob},
-          {"translation", o.pose.speed_mps > 0 ? "speed * dt" : "fixed"},
-          {"fixed_translation_m", o.pose.fixed_translation_m},
-          {"speed_mps", o.pose.speed_mps},
-          {"min_confident_matches", o.pose.min_confident_matches},
-          {"static_mask", o.detect_static_regions},
-          {"gap_threshold_s", o.gap_threshold_s}};
 }
 
 void write_json(const fs::path& path, const json& value) {
@@ -151,14 +153,18 @@ RunSummary run_to_folder(const RunRequest& request) {
   if (ec) throw InputError(request.out_dir, "cannot create the output folder: " + ec.message());
 
   RunSummary summary;
+  const std::unique_ptr<Matcher> matcher = make_matcher(request.matcher, request.matcher_options);
+  const json config = run_config_json(request, matcher->weights_file());
+  write_json(dir / "config.json", config);
+  summary.written.push_back((dir / "config.json").string());
   std::vector<Trajectory> estimates, truths;
-  json report = {{"input", request.input}, {"options", options_json(request)}};
+  json report = {{"input", request.input}, {"config", config}};
   for (const io::Sequence& sequence : sequences) {
     Progress progress("pairs" + (sequences.size() > 1 ? " " + sequence.id : std::string()),
                       sequence.frames.size() - 1, !request.quiet);
     OdometryOptions options = request.odometry;
     options.on_progress = [&progress](std::size_t done, std::size_t) { progress.update(done); };
-    const OdometryResult result = run_odometry(sequence, options);
+    const OdometryResult result = run_odometry(sequence, *matcher, options);
     progress.finish();
 
     summary.pairs += result.pairs.size();
@@ -171,8 +177,8 @@ RunSummary run_to_folder(const RunRequest& request) {
     const std::string plot_name =
         sequences.size() == 1 ? "trajectory.png" : "trajectory_" + sequence.id + ".png";
     eval::PlotOptions plot;
-    plot.title = "matchloc " + request.odometry.matcher + ": " +
-                 (sequence.id.empty() ? request.input : sequence.id);
+    plot.title =
+        "matchloc " + request.matcher + ": " + (sequence.id.empty() ? request.input : sequence.id);
     eval::write_trajectory_plot((dir / plot_name).string(), result.trajectory,
                                 has_truth ? &truths.back() : nullptr, gap_indices(result), plot);
     summary.written.push_back((dir / plot_name).string());

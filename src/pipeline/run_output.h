@@ -6,16 +6,20 @@
 
 #include "io/sequence.h"
 #include "io/trajectory_io.h"
+#include "matchers/factory.h"
 #include "pipeline/odometry.h"
 
 namespace matchloc {
 
-// What `matchloc run` does, as a library call: read the input, run stage 1 on every sequence in
-// it and write OUT/ = trajectory (chosen format), report.json, a plot per sequence and, when the
-// input has ground truth, groundtruth.* in the same format and metrics.json.
+// What `matchloc run` does, as a library call: read the input, build the matcher once, run
+// stage 1 on every sequence in it and write OUT/ = trajectory (chosen format), report.json,
+// config.json (everything needed to repeat the run: run_config.h), a plot per sequence and, when
+// the input has ground truth, groundtruth.* in the same format and metrics.json.
 struct RunRequest {
   std::string input;
   io::ReadOptions read;
+  std::string matcher = "sift";
+  MatcherOptions matcher_options;
   OdometryOptions odometry;
   std::string out_dir;
   io::TrajectoryFormat output_format = io::TrajectoryFormat::tum;

@@ -1,6 +1,6 @@
 matchloc_library(matchloc_pose
-  SOURCES two_view.cc relative_pose_refinement.cc pure_rotation.cc
+  SOURCES two_view.cc heuristics.cc relative_pose_polish.cc pure_rotation.cc
   DEPS matchloc_matching opencv_calib3d)
-# Eigen's expression templates run about 30 times slower unoptimised; the refinement is optimised
+# Eigen's expression templates run about 30 times slower unoptimised; the polish is optimised
 # in every build so that Debug and sanitizer test runs stay fast.
-set_source_files_properties(relative_pose_refinement.cc PROPERTIES COMPILE_OPTIONS -O2)
+set_source_files_properties(relative_pose_polish.cc PROPERTIES COMPILE_OPTIONS -O2)

@@ -55,7 +55,7 @@ PureRotationFit fit_pure_rotation(const Eigen::Matrix3Xd& rays_a, const Eigen::M
     const auto inliers = inliers_of(R, rays_a, rays_b, tolerance);
     const int count = static_cast<int>(inliers.count());
     if (count > best.inliers) {
-      best = {R, count};
+      best = {R, count, {}};
       best_inliers = inliers;
     }
   }
@@ -65,7 +65,10 @@ PureRotationFit fit_pure_rotation(const Eigen::Matrix3Xd& rays_a, const Eigen::M
     if (best_inliers[i]) kept.push_back(i);
   const Eigen::Matrix3d refit = kabsch(unit_a(Eigen::all, kept), unit_b(Eigen::all, kept));
   const int refit_count = static_cast<int>(inliers_of(refit, rays_a, rays_b, tolerance).count());
-  if (refit_count >= best.inliers) best = {refit, refit_count};
+  if (refit_count >= best.inliers) best = {refit, refit_count, {}};
+  const auto inliers = inliers_of(best.R, rays_a, rays_b, tolerance);
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (inliers[i]) best.inlier_indices.push_back(static_cast<int>(i));
   return best;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <vector>
 
 namespace matchloc {
 
@@ -10,6 +11,7 @@ namespace matchloc {
 struct PureRotationFit {
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   int inliers = 0;
+  std::vector<int> inlier_indices;  // columns of the rays within the tolerance of R
 };
 
 // RANSAC over two-ray samples (Kabsch) with a fixed seed, so results repeat, then a refit on the

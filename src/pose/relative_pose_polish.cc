@@ -1,4 +1,4 @@
-#include "pose/relative_pose_refinement.h"
+#include "pose/relative_pose_polish.h"
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -101,7 +101,12 @@ Eigen::ArrayXd sampson_distances(const Eigen::Matrix3d& E, const Rays& rays) {
   return SampsonTerms(E, rays).distances();
 }
 
-RelativePose refine_relative_pose(const RelativePose& start, const Rays& rays, double loss_scale,
+double robust_sampson_cost(const RelativePose& pose, const Rays& rays, double loss_scale) {
+  const Problem problem{rays, loss_scale * loss_scale};
+  return problem.cost(sampson_distances(essential_matrix(pose), rays));
+}
+
+RelativePose polish_relative_pose(const RelativePose& start, const Rays& rays, double loss_scale,
                                   int max_iterations) {
   // Five degrees of freedom need more than five correspondences to be refined at all.
   if (rays.size() <= 5) return start;

@@ -1,22 +1,21 @@
 #include "pose/two_view.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
-#include <stdexcept>
 
 #include "core/error.h"
 #include "pose/pure_rotation.h"
-#include "pose/relative_pose_refinement.h"
+#include "pose/relative_pose_polish.h"
 
 namespace matchloc {
 namespace {
 
 // In the order of the enums.
 constexpr const char* kMethodNames[] = {"ransac", "magsac", "gc-ransac"};
-constexpr const char* kPathNames[] = {"essential", "no_overlap", "degenerate", "stationary"};
+constexpr const char* kModelNames[] = {"essential", "stationary"};
+constexpr const char* kFailureNames[] = {"none", "no_overlap", "degenerate"};
 
 int opencv_method(RobustMethod method) {
   switch (method) {
@@ -38,12 +37,16 @@ cv::Mat camera_matrix(const Camera& camera) {
 
 // Pixel positions of the confident matches in an ideal pinhole camera with the same K, so that
 // the RANSAC threshold keeps its meaning in pixels.
+// index: the position in `matches` of each point kept.
 void confident_points(const std::vector<Match>& matches, const Camera& camera, float min_confidence,
-                      std::vector<cv::Point2d>& a, std::vector<cv::Point2d>& b) {
-  for (const Match& m : matches) {
+                      std::vector<cv::Point2d>& a, std::vector<cv::Point2d>& b,
+                      std::vector<int>& index) {
+  for (std::size_t i = 0; i < matches.size(); ++i) {
+    const Match& m = matches[i];
     if (m.confidence < min_confidence) continue;
     a.emplace_back(m.a);
     b.emplace_back(m.b);
+    index.push_back(static_cast<int>(i));
   }
   if (!camera.has_distortion() || a.empty()) return;
   const cv::Mat K = camera_matrix(camera);
@@ -55,7 +58,7 @@ void confident_points(const std::vector<Match>& matches, const Camera& camera, f
 // R and unit t from E and the points, with the inliers that pass the cheirality check, or
 // nothing when E could not be estimated.
 bool essential_pose(const std::vector<cv::Point2d>& a, const std::vector<cv::Point2d>& b,
-                    const Camera& camera, const PoseOptions& options, RelativePose& pose,
+                    const Camera& camera, const RansacOptions& options, RelativePose& pose,
                     std::vector<uchar>& inliers) {
   if (a.size() < 5) return false;  // the five-point solver's minimum
   const cv::Mat K = camera_matrix(camera);
@@ -98,13 +101,32 @@ Rays select(const Rays& rays, Keep keep) {
 // the threshold of the polished pose: a local optimisation as in LO-RANSAC, which wins back the
 // good matches that the paper's tight 0.9 px threshold leaves out.
 RelativePose polish(const RelativePose& start, const Rays& all, const std::vector<uchar>& inliers,
-                    double threshold) {
-  const RelativePose refined = refine_relative_pose(
+                    double threshold, double widen_factor) {
+  const RelativePose first = polish_relative_pose(
       start, select(all, [&](Eigen::Index i) { return inliers[i] != 0; }), threshold);
-  const Eigen::ArrayXd distances = sampson_distances(essential_matrix(refined), all);
-  const Rays near =
-      select(all, [&](Eigen::Index i) { return std::abs(distances[i]) < 2 * threshold; });
-  return refine_relative_pose(refined, near, threshold);
+  const Eigen::ArrayXd distances = sampson_distances(essential_matrix(first), all);
+  const Rays near = select(
+      all, [&](Eigen::Index i) { return std::abs(distances[i]) < widen_factor * threshold; });
+  return polish_relative_pose(first, near, threshold);
+}
+
+// The measurement of an essential-matrix pose: the matches within the threshold of the final
+// pose are its inliers (with their positions in the caller's matches), and their robust cost.
+MeasuredGeometry essential_geometry(const RelativePose& pose, const Rays& all,
+                                    const std::vector<int>& index, double threshold) {
+  MeasuredGeometry g;
+  g.model = GeometryModel::essential;
+  g.E = essential_matrix(pose);
+  g.R = pose.R;
+  g.direction = pose.t;
+  const Eigen::ArrayXd distances = sampson_distances(g.E, all);
+  const Rays inliers = select(all, [&](Eigen::Index i) {
+    const bool inlier = std::abs(distances[i]) < threshold;
+    if (inlier) g.inliers.push_back(index[static_cast<std::size_t>(i)]);
+    return inlier;
+  });
+  g.cost = robust_sampson_cost(pose, inliers, threshold);
+  return g;
 }
 
 }  // namespace
@@ -118,76 +140,86 @@ RobustMethod parse_robust_method(const std::string& name) {
 }
 
 std::string to_string(RobustMethod method) { return kMethodNames[static_cast<int>(method)]; }
-
-std::string to_string(PosePath path) { return kPathNames[static_cast<int>(path)]; }
-
-void validate(const PoseOptions& options) {
-  if (!(options.prob > 0 && options.prob < 1))
-    throw InputError("pose options", "the RANSAC probability must be in (0, 1)");
-  if (!(options.threshold_px > 0))
-    throw InputError("pose options", "the RANSAC threshold must be positive");
-  if (options.max_iterations < 1)
-    throw InputError("pose options", "the iteration limit must be positive");
-  if (!(options.fixed_translation_m >= 0) || !(options.speed_mps >= 0))
-    throw InputError("pose options", "translation magnitude and speed must not be negative");
-  if (!(options.no_overlap_axis.norm() > 0) || !(options.no_overlap_heading.norm() > 0))
-    throw InputError("pose options", "the no-overlap axis and heading must be non-zero");
+std::string to_string(GeometryModel model) { return kModelNames[static_cast<int>(model)]; }
+std::string to_string(MeasurementFailure failure) {
+  return kFailureNames[static_cast<int>(failure)];
 }
 
-double translation_magnitude(double dt, const PoseOptions& options) {
-  if (options.speed_mps <= 0) return options.fixed_translation_m;
-  if (!std::isfinite(dt) || dt < 0)
-    throw std::invalid_argument("translation_magnitude: the time interval must be finite and >= 0");
-  return options.speed_mps * dt;
+void RansacOptions::validate() const {
+  if (!(prob > 0 && prob < 1))
+    throw InputError("--prob", "the RANSAC probability must be in (0, 1)");
+  if (!(threshold_px > 0)) throw InputError("--threshold", "the RANSAC threshold must be positive");
+  if (max_iterations < 1)
+    throw InputError("--max-iterations", "the RANSAC iteration limit must be positive");
 }
 
-TwoViewResult estimate_two_view(const std::vector<Match>& matches, const Camera& camera, double dt,
-                                const PoseOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  validate(options);
-  const double magnitude = translation_magnitude(dt, options);
+void PolishOptions::validate() const {
+  if (!(widen_factor >= 1)) throw InputError("polish options", "the widen factor must be >= 1");
+}
+
+void StationaryOptions::validate() const {
+  if (!(tolerance_px > 0))
+    throw InputError("stationary options", "the rotation tolerance must be positive");
+  if (!(fraction > 0 && fraction <= 1))
+    throw InputError("stationary options", "the inlier fraction must be in (0, 1]");
+}
+
+void TwoViewOptions::validate() const {
+  ransac.validate();
+  polish.validate();
+  stationary.validate();
+  if (!(min_confidence >= 0 && min_confidence <= 1))
+    throw InputError("--min-confidence", "the confidence threshold must be in [0, 1]");
+  if (min_confident_matches < 0)
+    throw InputError("--min-confident", "the confident-match minimum must not be negative");
+  if (min_inliers < 1) throw InputError("two-view options", "the inlier minimum must be >= 1");
+}
+
+TwoViewResult estimate_two_view(const std::vector<Match>& matches, const Camera& camera,
+                                const TwoViewOptions& options) {
+  options.validate();
   TwoViewResult result;
   result.matches = static_cast<int>(matches.size());
 
   std::vector<cv::Point2d> a, b;
-  confident_points(matches, camera, options.min_confidence, a, b);
+  std::vector<int> index;
+  confident_points(matches, camera, options.min_confidence, a, b, index);
   result.confident = static_cast<int>(a.size());
+  if (result.confident < options.min_confident_matches) {
+    result.failure = MeasurementFailure::no_overlap;
+    return result;
+  }
+
+  const Rays rays = rays_of(a, b, camera);
+  const PureRotationFit rotation =
+      options.stationary.enabled
+          ? fit_pure_rotation(rays.a, rays.b, options.stationary.tolerance_px / camera.fx)
+          : PureRotationFit{};
+  if (options.stationary.enabled &&
+      rotation.inliers >= options.stationary.fraction * result.confident) {
+    result.estimator_inliers = rotation.inliers;
+    MeasuredGeometry g;
+    g.model = GeometryModel::stationary;
+    g.R = rotation.R;
+    for (int i : rotation.inlier_indices) g.inliers.push_back(index[static_cast<std::size_t>(i)]);
+    result.geometry = std::move(g);
+    return result;
+  }
 
   RelativePose pose;
   std::vector<uchar> inliers;
-  PureRotationFit rotation;
-  if (result.confident >= options.min_confident_matches) {
-    const Rays rays = rays_of(a, b, camera);
-    rotation = fit_pure_rotation(rays.a, rays.b, options.stationary_tolerance_px / camera.fx);
+  if (essential_pose(a, b, camera, options.ransac, pose, inliers)) {
+    result.estimator_inliers = static_cast<int>(inliers.size()) -
+                               static_cast<int>(std::count(inliers.begin(), inliers.end(), 0));
   }
-  if (result.confident < options.min_confident_matches) {
-    result.path = PosePath::no_overlap;
-  } else if (rotation.inliers >= options.stationary_fraction * result.confident) {
-    result.path = PosePath::stationary;
-    result.inliers = rotation.inliers;
-  } else if (essential_pose(a, b, camera, options, pose, inliers)) {
-    result.inliers = static_cast<int>(inliers.size()) -
-                     static_cast<int>(std::count(inliers.begin(), inliers.end(), 0));
-    if (result.inliers >= options.min_inliers) {
-      result.path = PosePath::essential;
-      if (options.refine)
-        pose = polish(pose, rays_of(a, b, camera), inliers, options.threshold_px / camera.fx);
-    }
+  if (result.estimator_inliers < options.min_inliers) {
+    result.failure = MeasurementFailure::degenerate;
+    return result;
   }
-
-  if (result.path == PosePath::essential) {
-    result.direction = pose.t;
-    result.pose.R = pose.R;
-    result.pose.t = magnitude * pose.t;
-  } else if (result.path == PosePath::stationary) {
-    result.pose.R = rotation.R;
-  } else {
-    result.pose.R = rotation_about(options.no_overlap_axis, options.no_overlap_angle);
-    // Camera b's centre c lies ahead of a; t = -R c in the b_from_a convention.
-    result.pose.t = -(result.pose.R * (magnitude * options.no_overlap_heading.normalized()));
-  }
-  result.estimate_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const double threshold = options.ransac.threshold_px / camera.fx;
+  if (options.polish.enabled)
+    pose = polish(pose, rays, inliers, threshold, options.polish.widen_factor);
+  result.geometry = essential_geometry(pose, rays, index, threshold);
   return result;
 }
 

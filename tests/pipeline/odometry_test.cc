@@ -5,6 +5,7 @@
 
 #include "eval/metrics.h"
 #include "io/sequence.h"
+#include "matchers/factory.h"
 #include "pipeline/run_output.h"
 #include "support/shared_data.h"
 #include "synth/synth.h"
@@ -25,11 +26,11 @@ double mean_rotation_error_of_solved_pairs(const io::Sequence& sequence, const O
   double sum = 0;
   solved = 0;
   for (const PairReport& pair : r.pairs) {
-    if (pair.gap || pair.geometry.path != PosePath::essential) continue;
+    if (pair.gap || pair.pose.path != PosePath::essential) continue;
     const Pose& gt_a = (*sequence.ground_truth)[pair.from];
     const Pose& gt_b = (*sequence.ground_truth)[pair.to];
     const Pose gt_rel = gt_b.inverse() * gt_a;
-    sum += rotation_angle(pair.geometry.pose.R.transpose() * gt_rel.R);
+    sum += rotation_angle(pair.pose.pose.R.transpose() * gt_rel.R);
     ++solved;
   }
   return solved ? sum / solved : 0;
@@ -55,7 +56,7 @@ TEST(Odometry, SyntheticSequenceEndToEnd) {
   ASSERT_EQ(sequences.size(), 1u);
   const io::Sequence& sequence = sequences[0];
 
-  const OdometryResult result = run_odometry(sequence, OdometryOptions{});
+  const OdometryResult result = run_odometry(sequence, *make_matcher("sift"), OdometryOptions{});
   ASSERT_EQ(result.trajectory.size(), sequence.frames.size());
   // The detector finds the hood (about a sixth of the image) and nothing like the whole image.
   EXPECT_GT(result.static_fraction, 0.05);
@@ -82,8 +83,9 @@ TEST(Odometry, Kitti07OneHertzEndToEnd) {
   ASSERT_EQ(sequence.frames.size(), 16u);
 
   OdometryOptions options;
-  options.pose.speed_mps = 6.08;
-  const OdometryResult result = run_odometry(sequence, options);
+  options.heuristics.scale_source = ScaleSource::speed;
+  options.heuristics.speed_mps = 6.08;
+  const OdometryResult result = run_odometry(sequence, *make_matcher("sift"), options);
   ASSERT_EQ(result.pairs.size(), 15u);
   EXPECT_LT(result.static_fraction, 0.02);
   const eval::ChallengeErrors errors =
@@ -92,8 +94,10 @@ TEST(Odometry, Kitti07OneHertzEndToEnd) {
   EXPECT_LT(errors.rotation_rad, 0.006);
   EXPECT_LT(errors.translation_m, 3.0);
   for (const PairReport& pair : result.pairs) {
-    EXPECT_EQ(pair.geometry.path, PosePath::essential) << pair.from << "->" << pair.to;
-    EXPECT_GE(pair.geometry.inliers, 50);
+    EXPECT_EQ(pair.pose.path, PosePath::essential) << pair.from << "->" << pair.to;
+    EXPECT_GE(pair.two_view.estimator_inliers, 50);
+    ASSERT_TRUE(pair.two_view.geometry);
+    EXPECT_GE(pair.two_view.geometry->inliers.size(), 50u);
   }
 }
 

@@ -37,13 +37,14 @@ TEST(KittiPair, SiftRecoversTheMotionOfOneSecond) {
   const auto a = matcher->prepare(kitti_image("000020.png"), {});
   const auto b = matcher->prepare(kitti_image("000030.png"), {});
   const TwoViewResult result =
-      estimate_two_view(matcher->match(*a, *b), testing::kitti_camera(), 1.04, PoseOptions{});
+      estimate_two_view(matcher->match(*a, *b), testing::kitti_camera(), TwoViewOptions{});
   const Pose truth = kitti_pose(30).inverse() * kitti_pose(20);
-  ASSERT_EQ(result.path, PosePath::essential);
+  ASSERT_TRUE(result.geometry);
+  ASSERT_EQ(result.geometry->model, GeometryModel::essential);
   EXPECT_GT(rotation_angle(truth.R), 0.3);
   // The benchmark's mean over all 150 pairs is about 0.0022 rad.
-  EXPECT_LT(testing::rotation_error(result.pose.R, truth.R), 0.01);
-  EXPECT_LT(testing::direction_error(result.direction, truth.t), 0.1);
+  EXPECT_LT(testing::rotation_error(result.geometry->R, truth.R), 0.01);
+  EXPECT_LT(testing::direction_error(result.geometry->direction, truth.t), 0.1);
 }
 
 }  // namespace

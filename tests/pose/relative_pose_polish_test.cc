@@ -1,4 +1,4 @@
-#include "pose/relative_pose_refinement.h"
+#include "pose/relative_pose_polish.h"
 
 #include <gtest/gtest.h>
 
@@ -55,35 +55,35 @@ TEST(SampsonDistances, ZeroOnTheEpipolarGeometryAndPixelsOffIt) {
   EXPECT_LT(std::abs(sampson_distances(E, rays)[0]), 1e-3);
 }
 
-TEST(RefineRelativePose, ConvergesToTheTruthFromNearby) {
+TEST(PolishRelativePose, ConvergesToTheTruthFromNearby) {
   std::mt19937 rng(2);
   const RelativePose truth = motion();
   const Rays rays = exact_rays(truth, 100, rng);
   const RelativePose start = perturbed(truth);
-  const RelativePose refined = refine_relative_pose(start, rays, 1.0 / 700);
+  const RelativePose refined = polish_relative_pose(start, rays, 1.0 / 700);
   EXPECT_LT(rotation_error(refined.R, truth.R), 1e-7);
   EXPECT_LT(direction_error(refined.t, truth.t), 1e-6);
   EXPECT_NEAR(refined.t.norm(), 1.0, 1e-12);
   EXPECT_NEAR((refined.R.transpose() * refined.R - Eigen::Matrix3d::Identity()).norm(), 0, 1e-12);
 }
 
-TEST(RefineRelativePose, OutliersAmongTheInliersBarelyPull) {
+TEST(PolishRelativePose, OutliersAmongTheInliersBarelyPull) {
   std::mt19937 rng(3);
   const RelativePose truth = motion();
   Rays rays = exact_rays(truth, 100, rng);
   // A tenth of the correspondences 20 px (at f = 700) off.
   for (int i = 0; i < 100; i += 10) rays.b.col(i).head<2>() += Eigen::Vector2d(20.0 / 700, 0);
-  const RelativePose robust = refine_relative_pose(perturbed(truth), rays, 1.0 / 700);
+  const RelativePose robust = polish_relative_pose(perturbed(truth), rays, 1.0 / 700);
   // A loss scale far above every residual is plain least squares.
-  const RelativePose plain = refine_relative_pose(perturbed(truth), rays, 1.0);
+  const RelativePose plain = polish_relative_pose(perturbed(truth), rays, 1.0);
   EXPECT_LT(rotation_error(robust.R, truth.R), 0.2 * rotation_error(plain.R, truth.R));
   EXPECT_LT(direction_error(robust.t, truth.t), 0.2 * direction_error(plain.t, truth.t));
 }
 
-TEST(RefineRelativePose, LeavesTooFewCorrespondencesAlone) {
+TEST(PolishRelativePose, LeavesTooFewCorrespondencesAlone) {
   std::mt19937 rng(4);
   const RelativePose truth = motion(), start = perturbed(truth);
-  const RelativePose refined = refine_relative_pose(start, exact_rays(truth, 5, rng), 1.0 / 700);
+  const RelativePose refined = polish_relative_pose(start, exact_rays(truth, 5, rng), 1.0 / 700);
   EXPECT_EQ(refined.R, start.R);
   EXPECT_EQ(refined.t, start.t);
 }

@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "pose/heuristics.h"
 #include "synthetic_views.h"
 
 namespace matchloc {
@@ -18,7 +19,6 @@ using testing::make_pair;
 using testing::rotation_error;
 using testing::SceneSpec;
 
-constexpr double kPi = 3.14159265358979323846;
 // What counts as a failed estimate of one pair.
 constexpr double kMaxRotationError = 0.01;            // rad
 constexpr double kMaxDirectionError = 2 * kPi / 180;  // 2 degrees
@@ -42,10 +42,11 @@ TEST_P(EssentialFailures, StayWithinTheBound) {
   for (unsigned seed = 0; seed < 100; ++seed) {
     std::mt19937 rng(seed);
     const auto pair = make_pair(camera, SceneSpec{150, c.noise_px, c.outlier_ratio}, rng);
-    const TwoViewResult result = estimate_two_view(pair.matches, camera, 1.0, PoseOptions{});
-    const bool failed = result.path != PosePath::essential ||
-                        rotation_error(result.pose.R, pair.b_from_a.R) > kMaxRotationError ||
-                        direction_error(result.direction, pair.b_from_a.t) > kMaxDirectionError;
+    const TwoViewResult result = estimate_two_view(pair.matches, camera, TwoViewOptions{});
+    const bool failed =
+        !result.geometry || result.geometry->model != GeometryModel::essential ||
+        rotation_error(result.geometry->R, pair.b_from_a.R) > kMaxRotationError ||
+        direction_error(result.geometry->direction, pair.b_from_a.t) > kMaxDirectionError;
     failures += failed;
   }
   EXPECT_LE(failures, c.max_failures);
@@ -66,65 +67,57 @@ std::vector<Match> with_confidence(std::vector<Match> matches, float confidence)
   return matches;
 }
 
-// The estimate of a clean pair, which takes the essential-matrix path.
-TwoViewResult estimate_clean(unsigned seed, double dt, const PoseOptions& options) {
-  const TwoViewResult result =
-      estimate_two_view(clean_pair(seed).matches, kitti_camera(), dt, options);
-  EXPECT_EQ(result.path, PosePath::essential);
-  return result;
-}
-
-TEST(TwoView, FixedMagnitudeScalesTheUnitDirection) {
-  PoseOptions options;
-  options.fixed_translation_m = 7.5;
-  const TwoViewResult result = estimate_clean(1, 1.3, options);
-  EXPECT_NEAR(result.direction.norm(), 1.0, 1e-9);
-  EXPECT_NEAR((result.pose.t - 7.5 * result.direction).norm(), 0.0, 1e-9);
+TEST(TwoView, MeasuresTheEssentialMatrixWithItsInliersAndCost) {
+  const testing::SyntheticPair pair = clean_pair(1);
+  const TwoViewResult result = estimate_two_view(pair.matches, kitti_camera(), TwoViewOptions{});
+  ASSERT_TRUE(result.geometry);
+  const MeasuredGeometry& g = *result.geometry;
+  EXPECT_EQ(result.failure, MeasurementFailure::none);
+  EXPECT_NEAR(g.direction.norm(), 1.0, 1e-9);
   EXPECT_EQ(result.matches, 150);
   EXPECT_EQ(result.confident, 150);
-  EXPECT_GE(result.inliers, 140);
-  EXPECT_GE(result.estimate_ms, 0.0);
+  EXPECT_GE(result.estimator_inliers, 140);
+  // Exact correspondences: every one lies on the polished epipolar geometry, at no cost.
+  EXPECT_EQ(g.inliers.size(), 150u);
+  EXPECT_LT(g.cost, 1e-12);
+  // E is that of the measured R and direction: x_b^T E x_a = 0 for the true rays.
+  for (int i : {0, 50, 149}) {
+    const Match& m = pair.matches[static_cast<std::size_t>(i)];
+    const Camera c = kitti_camera();
+    const Eigen::Vector3d a((m.a.x - c.cx) / c.fx, (m.a.y - c.cy) / c.fy, 1);
+    const Eigen::Vector3d b((m.b.x - c.cx) / c.fx, (m.b.y - c.cy) / c.fy, 1);
+    EXPECT_NEAR(b.dot(g.E * a), 0.0, 1e-6) << i;  // float pixels: ~1e-8
+  }
 }
 
-TEST(TwoView, SpeedTimesIntervalGivesTheMagnitude) {
-  PoseOptions options;
-  options.speed_mps = 6.0;
-  EXPECT_NEAR(estimate_clean(2, 2.5, options).pose.t.norm(), 15.0, 1e-9);
-  EXPECT_DOUBLE_EQ(translation_magnitude(0.5, options), 3.0);
-  EXPECT_THROW(translation_magnitude(-1.0, options), std::invalid_argument);
-  EXPECT_THROW(translation_magnitude(std::nan(""), options), std::invalid_argument);
-  options.speed_mps = 0;  // off: the fixed magnitude, whatever the interval
-  EXPECT_DOUBLE_EQ(translation_magnitude(-1.0, options), 10.0);
+TEST(TwoView, InlierIndicesNameTheCallersMatches) {
+  // Unconfident matches in front and outliers among them: the indices skip both.
+  std::vector<Match> matches = clean_pair(2).matches;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> x(0, 1226), y(0, 370);
+  for (int i = 0; i < 20; ++i)
+    matches.insert(matches.begin(), {{x(rng), y(rng)}, {x(rng), y(rng)}, 0.1f});
+  for (int i = 0; i < 10; ++i) matches.push_back({{x(rng), y(rng)}, {x(rng), y(rng)}, 1.f});
+  const TwoViewResult result = estimate_two_view(matches, kitti_camera(), TwoViewOptions{});
+  ASSERT_TRUE(result.geometry);
+  std::vector<int> expected(150);
+  for (int i = 0; i < 150; ++i) expected[static_cast<std::size_t>(i)] = 20 + i;
+  EXPECT_EQ(result.geometry->inliers, expected);
 }
 
-TEST(TwoView, TooFewConfidentMatchesTakeTheNoOverlapPath) {
+TEST(TwoView, TooFewConfidentMatchesMeasureNothing) {
   const auto pair = clean_pair(3);
-  PoseOptions options;  // min_confidence 0.5, min_confident_matches 30
+  TwoViewOptions options;  // min_confidence 0.5, min_confident_matches 30
   std::vector<Match> matches = with_confidence(pair.matches, 0.4f);
   for (int i = 0; i < 29; ++i) matches[i].confidence = 0.9f;
-  const TwoViewResult result = estimate_two_view(matches, kitti_camera(), 1.0, options);
-  EXPECT_EQ(result.path, PosePath::no_overlap);
+  const TwoViewResult result = estimate_two_view(matches, kitti_camera(), options);
+  EXPECT_FALSE(result.geometry);
+  EXPECT_EQ(result.failure, MeasurementFailure::no_overlap);
   EXPECT_EQ(result.confident, 29);
-  EXPECT_NEAR(rotation_error(result.pose.R, rotation_about(Eigen::Vector3d::UnitY(), kPi)), 0,
-              1e-12);
-  // Camera b's centre 10 m ahead of a along a's optical axis.
-  EXPECT_NEAR((result.pose.inverse().t - Eigen::Vector3d(0, 0, 10)).norm(), 0, 1e-9);
-  EXPECT_EQ(result.direction, Eigen::Vector3d::Zero());
+  EXPECT_EQ(apply_heuristics(result, 1.0, HeuristicOptions{}).path, PosePath::no_overlap);
 
   matches[29].confidence = 0.5f;  // the 30th confident match: enough
-  EXPECT_EQ(estimate_two_view(matches, kitti_camera(), 1.0, options).path, PosePath::essential);
-}
-
-TEST(TwoView, NoOverlapAxisHeadingAndSpeedAreConfigurable) {
-  PoseOptions options;
-  options.no_overlap_axis = Eigen::Vector3d::UnitX();  // a camera mounted on its side
-  options.no_overlap_heading = Eigen::Vector3d(0, -2, 0);
-  options.speed_mps = 4.0;
-  const TwoViewResult result = estimate_two_view({}, kitti_camera(), 0.5, options);
-  EXPECT_EQ(result.path, PosePath::no_overlap);
-  EXPECT_NEAR(rotation_error(result.pose.R, rotation_about(Eigen::Vector3d::UnitX(), kPi)), 0,
-              1e-12);
-  EXPECT_NEAR((result.pose.inverse().t - Eigen::Vector3d(0, -2, 0)).norm(), 0, 1e-9);
+  EXPECT_TRUE(estimate_two_view(matches, kitti_camera(), options).geometry);
 }
 
 TEST(TwoView, MatchesWithoutCommonGeometryAreDegenerate) {
@@ -133,12 +126,15 @@ TEST(TwoView, MatchesWithoutCommonGeometryAreDegenerate) {
   std::uniform_real_distribution<float> x(0, 1226), y(0, 370);
   std::vector<Match> matches;
   for (int i = 0; i < 60; ++i) matches.push_back({{x(rng), y(rng)}, {x(rng), y(rng)}, 1.f});
-  PoseOptions options;
+  TwoViewOptions options;
   options.min_inliers = 40;
-  const TwoViewResult result = estimate_two_view(matches, kitti_camera(), 1.0, options);
-  EXPECT_EQ(result.path, PosePath::degenerate);
-  EXPECT_LT(result.inliers, 40);
-  EXPECT_NEAR(rotation_angle(result.pose.R), kPi, 1e-9);  // the same heuristic pose
+  const TwoViewResult result = estimate_two_view(matches, kitti_camera(), options);
+  EXPECT_FALSE(result.geometry);
+  EXPECT_EQ(result.failure, MeasurementFailure::degenerate);
+  EXPECT_LT(result.estimator_inliers, 40);
+  const PairPose posed = apply_heuristics(result, 1.0, HeuristicOptions{});
+  EXPECT_EQ(posed.path, PosePath::degenerate);
+  EXPECT_NEAR(rotation_angle(posed.pose.R), kPi, 1e-9);  // the no-overlap heuristic's pose
 }
 
 TEST(TwoView, AStopGivesThePureRotationAndNoTranslation) {
@@ -160,21 +156,26 @@ TEST(TwoView, AStopGivesThePureRotationAndNoTranslation) {
                        b,
                        1.f});
   }
-  PoseOptions options;
-  options.speed_mps = 10;  // the speed heuristic must not move a car that stands still
-  const TwoViewResult result = estimate_two_view(matches, camera, 1.0, options);
-  EXPECT_EQ(result.path, PosePath::stationary);
-  EXPECT_LT(rotation_error(result.pose.R, R), 1e-3);
-  EXPECT_EQ(result.pose.t.norm(), 0.0);
+  const TwoViewResult result = estimate_two_view(matches, camera, TwoViewOptions{});
+  ASSERT_TRUE(result.geometry);
+  EXPECT_EQ(result.geometry->model, GeometryModel::stationary);
+  EXPECT_LT(rotation_error(result.geometry->R, R), 1e-3);
+  EXPECT_GE(result.geometry->inliers.size(), 190u);  // noise 0.3 px against a 1.5 px tolerance
+  HeuristicOptions heuristics;
+  heuristics.scale_source = ScaleSource::speed;
+  heuristics.speed_mps = 10;  // the speed heuristic must not move a car that stands still
+  const PairPose posed = apply_heuristics(result, 1.0, heuristics);
+  EXPECT_EQ(posed.path, PosePath::stationary);
+  EXPECT_EQ(posed.pose.t.norm(), 0.0);
 }
 
 TEST(TwoView, AMovingCameraIsNotStationary) {
   // Points 5-60 m away and a metre-scale forward motion give parallax well above 1.5 px.
   for (unsigned seed = 0; seed < 10; ++seed) {
     const auto pair = clean_pair(seed);
-    EXPECT_EQ(estimate_two_view(pair.matches, kitti_camera(), 1.0, PoseOptions{}).path,
-              PosePath::essential)
-        << seed;
+    const TwoViewResult result = estimate_two_view(pair.matches, kitti_camera(), TwoViewOptions{});
+    ASSERT_TRUE(result.geometry) << seed;
+    EXPECT_EQ(result.geometry->model, GeometryModel::essential) << seed;
   }
 }
 
@@ -185,12 +186,14 @@ TEST(TwoView, UndistortsWithTheCameraDistortion) {
   int inliers = 0, inliers_ignoring = 0;
   for (unsigned seed = 0; seed < 10; ++seed) {
     const auto pair = clean_pair(seed, camera);  // projected through the distortion
-    const TwoViewResult result = estimate_two_view(pair.matches, camera, 1.0, PoseOptions{});
-    ASSERT_EQ(result.path, PosePath::essential);
-    worst_rotation = std::max(worst_rotation, rotation_error(result.pose.R, pair.b_from_a.R));
-    worst_direction = std::max(worst_direction, direction_error(result.direction, pair.b_from_a.t));
-    inliers += result.inliers;
-    inliers_ignoring += estimate_two_view(pair.matches, kitti_camera(), 1.0, PoseOptions{}).inliers;
+    const TwoViewResult result = estimate_two_view(pair.matches, camera, TwoViewOptions{});
+    ASSERT_TRUE(result.geometry);
+    worst_rotation = std::max(worst_rotation, rotation_error(result.geometry->R, pair.b_from_a.R));
+    worst_direction =
+        std::max(worst_direction, direction_error(result.geometry->direction, pair.b_from_a.t));
+    inliers += result.estimator_inliers;
+    inliers_ignoring +=
+        estimate_two_view(pair.matches, kitti_camera(), TwoViewOptions{}).estimator_inliers;
   }
   EXPECT_LT(worst_rotation, 2e-4);  // undistortPoints iterates to about 5e-5
   EXPECT_LT(worst_direction, 1e-3);
@@ -200,27 +203,30 @@ TEST(TwoView, UndistortsWithTheCameraDistortion) {
 }
 
 TEST(TwoView, FewerThanFivePointsAreDegenerate) {
-  PoseOptions options;
+  TwoViewOptions options;
   options.min_confident_matches = 0;
   const auto pair = clean_pair(6);
   const std::vector<Match> four(pair.matches.begin(), pair.matches.begin() + 4);
-  EXPECT_EQ(estimate_two_view(four, kitti_camera(), 1.0, options).path, PosePath::degenerate);
+  EXPECT_EQ(estimate_two_view(four, kitti_camera(), options).failure,
+            MeasurementFailure::degenerate);
 }
 
 TEST(TwoView, RejectsOptionsOutOfRange) {
-  for (const auto& change : std::vector<void (*)(PoseOptions&)>{
-           [](PoseOptions& o) { o.prob = 1.0; }, [](PoseOptions& o) { o.threshold_px = 0; },
-           [](PoseOptions& o) { o.max_iterations = 0; },
-           [](PoseOptions& o) { o.fixed_translation_m = -1; },
-           [](PoseOptions& o) { o.speed_mps = std::nan(""); },
-           [](PoseOptions& o) { o.no_overlap_axis.setZero(); },
-           [](PoseOptions& o) { o.no_overlap_heading.setZero(); }}) {
-    PoseOptions options;
+  for (const auto& change : std::vector<void (*)(TwoViewOptions&)>{
+           [](TwoViewOptions& o) { o.ransac.prob = 1.0; },
+           [](TwoViewOptions& o) { o.ransac.threshold_px = 0; },
+           [](TwoViewOptions& o) { o.ransac.max_iterations = 0; },
+           [](TwoViewOptions& o) { o.polish.widen_factor = 0.5; },
+           [](TwoViewOptions& o) { o.stationary.fraction = 0; },
+           [](TwoViewOptions& o) { o.stationary.tolerance_px = std::nan(""); },
+           [](TwoViewOptions& o) { o.min_confidence = 2; },
+           [](TwoViewOptions& o) { o.min_inliers = 0; }}) {
+    TwoViewOptions options;
     change(options);
-    EXPECT_THROW(validate(options), InputError);
-    EXPECT_THROW(estimate_two_view({}, kitti_camera(), 1.0, options), InputError);
+    EXPECT_THROW(options.validate(), InputError);
+    EXPECT_THROW(estimate_two_view({}, kitti_camera(), options), InputError);
   }
-  EXPECT_NO_THROW(validate(PoseOptions{}));
+  EXPECT_NO_THROW(TwoViewOptions{}.validate());
 }
 
 TEST(TwoView, RobustMethodsByName) {
@@ -239,19 +245,20 @@ TEST(TwoView, UsacMethodsRecoverTheMotion) {
   for (const RobustMethod method : {RobustMethod::magsac, RobustMethod::gc_ransac}) {
     std::mt19937 rng(5);
     const auto pair = make_pair(kitti_camera(), SceneSpec{150, 0.5, 0.3}, rng);
-    PoseOptions options;
-    options.method = method;
-    const TwoViewResult result = estimate_two_view(pair.matches, kitti_camera(), 1.0, options);
-    ASSERT_EQ(result.path, PosePath::essential) << to_string(method);
-    EXPECT_LT(rotation_error(result.pose.R, pair.b_from_a.R), kMaxRotationError);
-    EXPECT_LT(direction_error(result.direction, pair.b_from_a.t), kMaxDirectionError);
+    TwoViewOptions options;
+    options.ransac.method = method;
+    const TwoViewResult result = estimate_two_view(pair.matches, kitti_camera(), options);
+    ASSERT_TRUE(result.geometry) << to_string(method);
+    EXPECT_LT(rotation_error(result.geometry->R, pair.b_from_a.R), kMaxRotationError);
+    EXPECT_LT(direction_error(result.geometry->direction, pair.b_from_a.t), kMaxDirectionError);
   }
 }
 
-TEST(TwoView, PathNames) {
-  EXPECT_EQ(to_string(PosePath::essential), "essential");
-  EXPECT_EQ(to_string(PosePath::no_overlap), "no_overlap");
-  EXPECT_EQ(to_string(PosePath::degenerate), "degenerate");
+TEST(TwoView, ModelAndFailureNames) {
+  EXPECT_EQ(to_string(GeometryModel::essential), "essential");
+  EXPECT_EQ(to_string(GeometryModel::stationary), "stationary");
+  EXPECT_EQ(to_string(MeasurementFailure::no_overlap), "no_overlap");
+  EXPECT_EQ(to_string(MeasurementFailure::degenerate), "degenerate");
 }
 
 }  // namespace

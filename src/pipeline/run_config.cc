@@ -1,0 +1,235 @@
+#include "pipeline/run_config.h"
+
+#include <fstream>
+#include <set>
+
+#include "core/error.h"
+#include "io/sha256.h"
+
+namespace matchloc {
+namespace {
+
+using nlohmann::json;
+
+json vector_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+// Reads one JSON object, key by key, into existing values (which keep their defaults where a
+// key is absent), naming the file and the key's path in every error.
+class ObjectReader {
+ public:
+  ObjectReader(const json& object, std::string file, std::string where)
+      : object_(object), file_(std::move(file)), where_(std::move(where)) {
+    if (!object_.is_object()) fail(where_.empty() ? "the file" : where_, "must be a JSON object");
+  }
+  ~ObjectReader() = default;
+
+  template <typename T>
+  void read(const std::string& key, T& value) {
+    seen_.insert(key);
+    const auto it = object_.find(key);
+    if (it == object_.end() || it->is_null()) return;
+    try {
+      value = it->get<T>();
+    } catch (const json::exception&) {
+      fail(path(key), "has the wrong type (" + std::string(it->type_name()) + ")");
+    }
+  }
+  void read(const std::string& key, Eigen::Vector3d& value) {
+    std::vector<double> v;
+    read(key, v);
+    if (v.empty()) return;
+    if (v.size() != 3) fail(path(key), "must be 3 numbers");
+    value = Eigen::Vector3d(v[0], v[1], v[2]);
+  }
+  ObjectReader child(const std::string& key) {
+    seen_.insert(key);
+    static const json kEmpty = json::object();
+    const auto it = object_.find(key);
+    return {it == object_.end() ? kEmpty : *it, file_, path(key)};
+  }
+  // Every key of the object must have been read.
+  void finish() const {
+    for (const auto& item : object_.items())
+      if (!seen_.count(item.key())) fail(path(item.key()), "is not a known option");
+  }
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const {
+    throw InputError(file_, "'" + key + "' " + problem);
+  }
+  std::string path(const std::string& key) const {
+    return where_.empty() ? key : where_ + "." + key;
+  }
+
+ private:
+  const json& object_;
+  std::string file_, where_;
+  std::set<std::string> seen_;
+};
+
+}  // namespace
+
+json run_config_json(const RunRequest& request, const std::string& weights_file) {
+  const MatcherOptions& m = request.matcher_options;
+  const OdometryOptions& o = request.odometry;
+  const TwoViewOptions& tv = o.two_view;
+  const HeuristicOptions& h = o.heuristics;
+  json crop = nullptr;
+  if (o.mask.crop) crop = {o.mask.crop->x, o.mask.crop->y, o.mask.crop->width, o.mask.crop->height};
+  return {{"input", request.input},
+          {"read",
+           {{"format", io::to_string(request.read.format)},
+            {"frames", io::to_string(request.read.frames)},
+            {"every", request.read.every},
+            {"phase", request.read.phase}}},
+          {"matcher",
+           {{"name", request.matcher},
+            {"weights", weights_file},
+            {"weights_sha256", weights_file.empty() ? "" : io::sha256_of_file(weights_file)},
+            {"device", m.device},
+            {"max_features", m.max_features},
+            {"ratio", m.ratio},
+            {"mutual", m.mutual},
+            {"dense_grid_step", m.dense_grid_step},
+            {"fb_tolerance_px", m.fb_tolerance_px},
+            {"subpixel", m.refine},
+            {"flow_iterations", m.flow_iterations}}},
+          {"two_view",
+           {{"ransac",
+             {{"method", to_string(tv.ransac.method)},
+              {"prob", tv.ransac.prob},
+              {"threshold_px", tv.ransac.threshold_px},
+              {"max_iterations", tv.ransac.max_iterations}}},
+            {"polish", {{"enabled", tv.polish.enabled}, {"widen_factor", tv.polish.widen_factor}}},
+            {"stationary",
+             {{"tolerance_px", tv.stationary.tolerance_px}, {"fraction", tv.stationary.fraction}}},
+            {"min_confidence", tv.min_confidence},
+            {"min_confident_matches", tv.min_confident_matches},
+            {"min_inliers", tv.min_inliers}}},
+          {"heuristics",
+           {{"scale_source", to_string(h.scale_source)},
+            {"constant_m", h.constant_m},
+            {"speed_mps", h.speed_mps},
+            {"no_overlap",
+             {{"axis", vector_json(h.no_overlap.axis)},
+              {"angle", h.no_overlap.angle},
+              {"heading", vector_json(h.no_overlap.heading)}}}}},
+          {"mask",
+           {{"detect_static_regions", o.mask.detect_static_regions},
+            {"mask_path", o.mask.mask_path},
+            {"crop", crop}}},
+          {"gap_threshold_s", o.gap_threshold_s},
+          {"window_frames", o.window_frames},
+          {"refiner", nullptr},
+          {"output_format", io::to_string(request.output_format)}};
+}
+
+RunRequest read_run_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot read the run configuration");
+  json root;
+  try {
+    root = json::parse(in);
+  } catch (const json::exception& e) {
+    throw InputError(path, std::string("is not valid JSON: ") + e.what());
+  }
+  RunRequest request;
+  ObjectReader top(root, path, "");
+  top.read("input", request.input);
+
+  ObjectReader read = top.child("read");
+  std::string format = io::to_string(request.read.format),
+              frames = io::to_string(request.read.frames);
+  read.read("format", format);
+  read.read("frames", frames);
+  read.read("every", request.read.every);
+  read.read("phase", request.read.phase);
+  read.finish();
+
+  MatcherOptions& m = request.matcher_options;
+  ObjectReader matcher = top.child("matcher");
+  std::string sha256;
+  matcher.read("name", request.matcher);
+  matcher.read("weights", m.weights);
+  matcher.read("weights_sha256", sha256);
+  matcher.read("device", m.device);
+  matcher.read("max_features", m.max_features);
+  matcher.read("ratio", m.ratio);
+  matcher.read("mutual", m.mutual);
+  matcher.read("dense_grid_step", m.dense_grid_step);
+  matcher.read("fb_tolerance_px", m.fb_tolerance_px);
+  matcher.read("subpixel", m.refine);
+  matcher.read("flow_iterations", m.flow_iterations);
+  matcher.finish();
+  if (!sha256.empty() && !m.weights.empty() && io::sha256_of_file(m.weights) != sha256)
+    matcher.fail("matcher.weights", "'" + m.weights + "' no longer has the SHA-256 " + sha256);
+
+  OdometryOptions& o = request.odometry;
+  TwoViewOptions& tv = o.two_view;
+  ObjectReader two_view = top.child("two_view");
+  ObjectReader ransac = two_view.child("ransac");
+  std::string method = to_string(tv.ransac.method);
+  ransac.read("method", method);
+  ransac.read("prob", tv.ransac.prob);
+  ransac.read("threshold_px", tv.ransac.threshold_px);
+  ransac.read("max_iterations", tv.ransac.max_iterations);
+  ransac.finish();
+  ObjectReader polish = two_view.child("polish");
+  polish.read("enabled", tv.polish.enabled);
+  polish.read("widen_factor", tv.polish.widen_factor);
+  polish.finish();
+  ObjectReader stationary = two_view.child("stationary");
+  stationary.read("tolerance_px", tv.stationary.tolerance_px);
+  stationary.read("fraction", tv.stationary.fraction);
+  stationary.finish();
+  two_view.read("min_confidence", tv.min_confidence);
+  two_view.read("min_confident_matches", tv.min_confident_matches);
+  two_view.read("min_inliers", tv.min_inliers);
+  two_view.finish();
+
+  HeuristicOptions& h = o.heuristics;
+  ObjectReader heuristics = top.child("heuristics");
+  std::string scale_source = to_string(h.scale_source);
+  heuristics.read("scale_source", scale_source);
+  heuristics.read("constant_m", h.constant_m);
+  heuristics.read("speed_mps", h.speed_mps);
+  ObjectReader no_overlap = heuristics.child("no_overlap");
+  no_overlap.read("axis", h.no_overlap.axis);
+  no_overlap.read("angle", h.no_overlap.angle);
+  no_overlap.read("heading", h.no_overlap.heading);
+  no_overlap.finish();
+  heuristics.finish();
+
+  ObjectReader mask = top.child("mask");
+  std::vector<int> crop;
+  mask.read("detect_static_regions", o.mask.detect_static_regions);
+  mask.read("mask_path", o.mask.mask_path);
+  mask.read("crop", crop);
+  mask.finish();
+  if (!crop.empty()) {
+    if (crop.size() != 4 || crop[2] <= 0 || crop[3] <= 0)
+      mask.fail("mask.crop", "must be [x, y, width, height] with a positive size");
+    o.mask.crop = cv::Rect(crop[0], crop[1], crop[2], crop[3]);
+  }
+  top.read("gap_threshold_s", o.gap_threshold_s);
+  top.read("window_frames", o.window_frames);
+  json refiner;
+  top.read("refiner", refiner);
+  if (!refiner.is_null()) top.fail("refiner", "is not supported by this build yet");
+  std::string output_format = io::to_string(request.output_format);
+  top.read("output_format", output_format);
+  top.finish();
+
+  // The enums and the ranges, each error naming this file.
+  try {
+    request.read.format = io::parse_input_format(format);
+    request.read.frames = io::parse_frame_range(frames, "read.frames");
+    tv.ransac.method = parse_robust_method(method);
+    h.scale_source = parse_scale_source(scale_source);
+    request.output_format = io::parse_trajectory_format(output_format);
+    o.validate();
+  } catch (const InputError& e) {
+    throw InputError(path, e.what());
+  }
+  return request;
+}
+
+}  // namespace matchloc

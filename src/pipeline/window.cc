@@ -1,0 +1,45 @@
+#include "pipeline/window.h"
+
+#include <stdexcept>
+
+namespace matchloc {
+
+FrameWindow::FrameWindow(std::size_t capacity) : capacity_(capacity) {
+  if (capacity < 2) throw std::invalid_argument("FrameWindow: a window holds at least 2 frames");
+}
+
+void FrameWindow::start(WindowFrame frame) {
+  frames_.clear();
+  pairs_.clear();
+  frames_.push_back(std::move(frame));
+}
+
+std::optional<PairReport> FrameWindow::push(WindowFrame frame, WindowPair pair) {
+  if (frames_.empty()) throw std::logic_error("FrameWindow::push before start");
+  frames_.push_back(std::move(frame));
+  pairs_.push_back(std::move(pair));
+  if (frames_.size() <= capacity_) return std::nullopt;
+  frames_.pop_front();
+  PairReport leaving = std::move(pairs_.front().report);
+  pairs_.pop_front();
+  return leaving;
+}
+
+std::vector<PairReport> FrameWindow::drain() {
+  std::vector<PairReport> reports;
+  for (WindowPair& pair : pairs_) reports.push_back(std::move(pair.report));
+  pairs_.clear();
+  frames_.clear();
+  return reports;
+}
+
+HeuristicStage::HeuristicStage(const HeuristicOptions& options) : options_(options) {
+  options_.validate();
+}
+
+void HeuristicStage::process(FrameWindow& window, const Camera&) const {
+  PairReport& pair = window.pairs().back().report;
+  pair.pose = apply_heuristics(pair.two_view, pair.dt, options_);
+}
+
+}  // namespace matchloc

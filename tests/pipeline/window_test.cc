@@ -1,0 +1,92 @@
+// The frame window and the stage interface: pairs leave the window oldest first, a stage sees the
+// newest pair and may amend any pair still in the window, and the pipeline runs the stages after
+// the heuristics in order.
+#include "pipeline/window.h"
+
+#include <gtest/gtest.h>
+
+#include "matchers/factory.h"
+#include "pipeline/odometry.h"
+#include "support/shared_data.h"
+#include "synth/synth.h"
+
+namespace matchloc {
+namespace {
+
+WindowFrame frame(std::size_t index) { return WindowFrame{index, 1.0 * index, {}, nullptr}; }
+
+WindowPair pair(std::size_t from) {
+  WindowPair p;
+  p.report.from = from;
+  p.report.to = from + 1;
+  return p;
+}
+
+TEST(FrameWindow, KeepsTheLastFramesAndReleasesPairsOldestFirst) {
+  FrameWindow window(3);
+  window.start(frame(0));
+  EXPECT_FALSE(window.push(frame(1), pair(0)));
+  EXPECT_FALSE(window.push(frame(2), pair(1)));
+  const std::optional<PairReport> left = window.push(frame(3), pair(2));
+  ASSERT_TRUE(left);
+  EXPECT_EQ(left->from, 0u);
+  ASSERT_EQ(window.frames().size(), 3u);
+  EXPECT_EQ(window.frames().front().index, 1u);
+  ASSERT_EQ(window.pairs().size(), 2u);
+  EXPECT_EQ(window.pairs().front().report.from, 1u);  // pairs()[k] joins frames()[k], [k + 1]
+  const std::vector<PairReport> rest = window.drain();
+  ASSERT_EQ(rest.size(), 2u);
+  EXPECT_EQ(rest[0].from, 1u);
+  EXPECT_EQ(rest[1].from, 2u);
+  EXPECT_THROW(FrameWindow(1), std::invalid_argument);
+}
+
+// A stage that halves the translation of the pair before the newest one, so that it only acts
+// on pairs still in a window of three frames.
+class HalveOlderPair final : public PairStage {
+ public:
+  std::string name() const override { return "halve-older"; }
+  void process(FrameWindow& window, const Camera&) const override {
+    seen_ = window.frames().size();
+    if (window.pairs().size() < 2) return;
+    PairReport& older = window.pairs()[window.pairs().size() - 2].report;
+    older.pose.pose.t *= 0.5;
+    older.amended_by.push_back(name());
+  }
+  mutable std::size_t seen_ = 0;
+};
+
+TEST(Odometry, StagesAmendPairsInTheWindowAfterTheHeuristics) {
+  synth::SynthOptions synth;
+  synth.seed = 4;
+  synth.frames = 6;
+  synth.width = 320;
+  synth.height = 240;
+  synth.write_flow = false;
+  synth.write_depth = false;
+  const auto dir = testing::temp_dir("window-stages") / "sequence";
+  synth::write_sequence(dir.string(), synth);
+  const io::Sequence sequence = io::read_sequences(dir.string(), {}).at(0);
+  const auto matcher = make_matcher("sift");
+
+  OdometryOptions options;
+  options.window_frames = 3;
+  const OdometryResult plain = run_odometry(sequence, *matcher, options);
+  HalveOlderPair halve;
+  const OdometryResult halved = run_odometry(sequence, *matcher, options, {&halve});
+  EXPECT_EQ(halve.seen_, 3u);
+  ASSERT_EQ(plain.pairs.size(), 5u);
+  ASSERT_EQ(halved.pairs.size(), 5u);
+  // Every pair but the last was the older pair of a window once: halved, after the heuristics
+  // gave it its 10 m.
+  for (std::size_t k = 0; k < 5; ++k) {
+    const double expected = k + 1 < 5 ? 0.5 : 1.0;
+    EXPECT_NEAR(halved.pairs[k].pose.pose.t.norm(), expected * plain.pairs[k].pose.pose.t.norm(),
+                1e-9)
+        << k;
+    EXPECT_EQ(halved.pairs[k].amended_by.size(), k + 1 < 5 ? 1u : 0u) << k;
+  }
+}
+
+}  // namespace
+}  // namespace matchloc
