@@ -1,12 +1,14 @@
-// Test helpers: where ../shared is, and skipping with one line when it is absent.
+// Test helpers: where ../shared is, and skipping with one line when it is absent (failing
+// instead when MATCHLOC_REQUIRE_SHARED=1, as CI sets it: a broken path must not silently skip
+// half the suite).
 #pragma once
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 
 namespace matchloc::testing {
 
@@ -18,6 +20,12 @@ inline std::filesystem::path shared_dir() {
 
 inline std::filesystem::path shared_path(const std::string& relative) {
   return shared_dir() / relative;
+}
+
+// MATCHLOC_REQUIRE_SHARED=1: missing shared data is a failure, not a skip.
+inline bool shared_data_required() {
+  const char* env = std::getenv("MATCHLOC_REQUIRE_SHARED");
+  return env != nullptr && std::string(env) == "1";
 }
 
 // A fresh, empty temporary folder for one test. ctest runs each test in its own process, several
@@ -32,10 +40,14 @@ inline std::filesystem::path temp_dir(const std::string& name) {
 
 }  // namespace matchloc::testing
 
-// Skips the current test with one line when a file of ../shared is missing.
-#define MATCHLOC_REQUIRE_SHARED(relative)                                                   \
-  do {                                                                                      \
-    if (!std::filesystem::exists(::matchloc::testing::shared_path(relative)))               \
-      GTEST_SKIP() << "skipped: " << ::matchloc::testing::shared_path(relative).string()    \
-                   << " is absent";                                                         \
+// Skips the current test with one line when a file of ../shared is missing; fails it instead
+// under MATCHLOC_REQUIRE_SHARED=1.
+#define MATCHLOC_REQUIRE_SHARED(relative)                                                      \
+  do {                                                                                         \
+    const auto matchloc_shared_file = ::matchloc::testing::shared_path(relative);              \
+    if (!std::filesystem::exists(matchloc_shared_file)) {                                      \
+      if (::matchloc::testing::shared_data_required())                                         \
+        FAIL() << matchloc_shared_file.string() << " is absent and MATCHLOC_REQUIRE_SHARED=1"; \
+      GTEST_SKIP() << "skipped: " << matchloc_shared_file.string() << " is absent";            \
+    }                                                                                          \
   } while (0)
