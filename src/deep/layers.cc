@@ -11,10 +11,12 @@ torch::Tensor moved(const torch::Tensor& tensor, const torch::Device& device) {
 
 Conv2d load_conv(Weights& weights, const std::string& prefix, const ConvShape& shape) {
   Conv2d conv;
-  conv.weight = weights.take(prefix + ".weight", {shape.out, shape.in, shape.kernel, shape.kernel});
+  conv.weight = weights.take(prefix + ".weight",
+                             {shape.out, shape.in / shape.groups, shape.kernel, shape.kernel});
   if (shape.bias) conv.bias = weights.take(prefix + ".bias", {shape.out});
   conv.stride = shape.stride;
   conv.padding = shape.padding;
+  conv.groups = shape.groups;
   return conv;
 }
 

@@ -17,18 +17,20 @@ struct Conv2d {
   torch::Tensor bias;    // [out], or undefined
   int64_t stride = 1;
   int64_t padding = 0;
+  int64_t groups = 1;
 
   torch::Tensor operator()(const torch::Tensor& x) const {
-    return torch::conv2d(x, weight, bias, stride, padding);
+    return torch::conv2d(x, weight, bias, stride, padding, /*dilation=*/1, groups);
   }
 };
 
 struct ConvShape {
   int64_t in = 0, out = 0, kernel = 1, stride = 1, padding = 0;
   bool bias = false;
+  int64_t groups = 1;  // in / groups input channels per output (groups = in: depthwise)
 };
 
-// `prefix.weight` [out, in, k, k] and, when shape.bias, `prefix.bias` [out].
+// `prefix.weight` [out, in / groups, k, k] and, when shape.bias, `prefix.bias` [out].
 Conv2d load_conv(Weights& weights, const std::string& prefix, const ConvShape& shape);
 
 // Folds the eval-mode BatchNorm2d `prefix` (running_mean, running_var and, when affine, weight
