@@ -11,6 +11,6 @@ matchloc_library(matchloc_deep
 target_link_libraries(matchloc_deep PRIVATE torch)
 
 # Each model family adds its sources (a separate file, so that they can be developed apart).
-foreach(family loftr xfeat aliked raft)
+foreach(family loftr xfeat aliked raft midas)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${family}/sources.cmake OPTIONAL)
 endforeach()
