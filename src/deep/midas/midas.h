@@ -51,8 +51,8 @@ class MidasDepth {
 
   // The relative inverse depth (see above) of an 8-bit gray (replicated to RGB) or BGR image of
   // any size: CV_32F of the image's size. InputError("midas", ...) for an empty image, another
-  // type, or one too elongated for the network (a side under 32 pixels after scaling the longer
-  // to 256, i.e. over about 16:1).
+  // type, or one too elongated for the network (16:1 or more: its shorter side, scaled with the
+  // longer to 256, rounds to 0 multiples of 32).
   cv::Mat estimate(const cv::Mat& image) const;
 
  private:

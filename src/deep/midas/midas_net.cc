@@ -85,8 +85,8 @@ cv::Size network_size(cv::Size image) {
   if (size.width == 0 || size.height == 0)
     throw InputError("midas", "a " + std::to_string(image.width) + "x" +
                                   std::to_string(image.height) +
-                                  " image is too elongated for the network (a side below 32 "
-                                  "pixels after scaling the longer one to 256)");
+                                  " image is too elongated for the network (16:1 or more: its "
+                                  "shorter side, scaled with the longer to 256, rounds to 0)");
   return size;
 }
 

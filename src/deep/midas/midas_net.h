@@ -17,7 +17,7 @@ namespace matchloc::deep::midas {
 // The network's input size for an image (MiDaS's Resize(256, 256, keep_aspect_ratio,
 // ensure_multiple_of=32, "upper_bound")): one scale min(256 / h, 256 / w) for both sides, each
 // side rounded to a multiple of 32 half to even (np.round: 1920x1080 -> 256x128), or down when
-// that exceeds 256. InputError when a side rounds to 0 (an image over about 16:1).
+// that exceeds 256. InputError when a side rounds to 0 (an image of 16:1 or more).
 cv::Size network_size(cv::Size image);
 
 // An 8-bit gray (replicated) or BGR image as MiDaS's transform makes it: RGB / 255 in double,
