@@ -4,9 +4,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include <chrono>
 #include <cstring>
-#include <iostream>
 
 #include "io/safetensors.h"
 #include "stage2/model/encoders.h"
@@ -268,22 +266,5 @@ TEST(Stage2ModelRefiner, LoftrInitCopiesTheBackboneLayers) {
 }
 
 // Not a timed test: run with --gtest_also_run_disabled_tests to print the forward times.
-TEST(Stage2ModelEncoder, DISABLED_ForwardTimeOnTwoThreads) {
-  torch::set_num_threads(2);
-  torch::NoGradGuard no_grad;
-  const torch::Tensor input = torch::randn({1, 9, 128, 416});
-  for (const std::string name : {"resnet18", "resnet34", "efficientnet-b0"}) {
-    auto encoder = make_encoder(name, 9);
-    encoder->eval();
-    encoder->forward(input);
-    const auto start = std::chrono::steady_clock::now();
-    const int runs = 5;
-    for (int run = 0; run < runs; ++run) encoder->forward(input);
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    std::cout << name << ": " << ms / runs << " ms per 9x128x416 forward\n";
-  }
-}
-
 }  // namespace
 }  // namespace matchloc::stage2
