@@ -1,3 +1,5 @@
+#include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <thread>
 
@@ -6,8 +8,23 @@
 #include "matchers/factory.h"
 #include "matching/allocator.h"
 
+namespace {
+
+// For the tests (tests/cli): with MATCHLOC_MAPS_AT_EXIT=FILE the program writes the files it has
+// mapped (/proc/self/maps) to FILE when it ends, to check which libraries a command loaded.
+void write_maps_at_exit() {
+  static const char* file = std::getenv("MATCHLOC_MAPS_AT_EXIT");
+  if (file == nullptr || *file == '\0') return;
+  std::atexit([] {
+    std::ifstream maps("/proc/self/maps");
+    std::ofstream(file) << maps.rdbuf();
+  });
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  matchloc::prefer_passive_thread_wait(argv);
+  write_maps_at_exit();
   matchloc::keep_freed_memory_for_reuse();
   CLI::App app{"matchloc: monocular visual odometry from low-frequency video"};
   app.require_subcommand(1);

@@ -13,9 +13,11 @@ void set_torch_threads(int threads);
 
 // LibTorch's OpenMP (libgomp) spins its idle workers for a while before sleeping; on a machine
 // whose other core is busy a spinning worker steals the time the working one needs, and
-// inference stalls. libgomp reads OMP_WAIT_POLICY once, when it is loaded, so a program that
-// wants PASSIVE waiting without asking its users to set it calls this first thing in main: when
-// the variable is unset it sets it to PASSIVE and re-executes the program (same arguments).
+// inference stalls. libgomp reads OMP_WAIT_POLICY once, when it is loaded. The matchloc program
+// does not link LibTorch: it sets the variable before it opens libmatchloc_learned.so
+// (matchers/learned_loader.h). A program that links LibTorch itself (the deep tests, the
+// benchmarks) calls this first thing in main instead: when the variable is unset it sets it to
+// PASSIVE and re-executes the program (same arguments).
 // Returns only when the variable was already set or the re-execution failed.
 void reexec_with_passive_openmp_wait(char** argv);
 

@@ -1,12 +1,10 @@
+#include "matchers/factory.h"
+
 #include <functional>
 #include <utility>
 
 #include "core/error.h"
-#include "matchers/learned.h"
-#ifdef MATCHLOC_WITH_TORCH
-#include "deep/runtime.h"
-#endif
-#include "matchers/factory.h"
+#include "matchers/learned_loader.h"
 #include "matching/dis_matcher.h"
 #include "matching/sparse_matcher.h"
 #include "matching/threads.h"
@@ -14,7 +12,7 @@
 namespace matchloc {
 namespace {
 
-using Factory = MatcherFactory;
+using Factory = std::function<std::unique_ptr<Matcher>(const MatcherOptions&)>;
 
 std::unique_ptr<Matcher> sparse(const std::string& name, Detection detection,
                                 const MatcherOptions& options) {
@@ -35,28 +33,22 @@ Detection orb_detection(const MatcherOptions& options) {
   return {cv::ORB::create(3 * count), count, 32};
 }
 
-// In the order users see them, the default first, the learned ones after the classical ones.
-const std::vector<std::pair<std::string, Factory>>& factories() {
-  static const std::vector<std::pair<std::string, Factory>> all = [] {
-    std::vector<std::pair<std::string, Factory>> classical = {
-        {"sift",
-         [](const MatcherOptions& o) {
-           return sparse("sift", {cv::SIFT::create(feature_count(o, 8000))}, o);
-         }},
-        {"orb", [](const MatcherOptions& o) { return sparse("orb", orb_detection(o), o); }},
-        {"akaze",
-         [](const MatcherOptions& o) { return sparse("akaze", {cv::AKAZE::create()}, o); }},
-        {"dis",
-         [](const MatcherOptions& o) {
-           return std::make_unique<DisMatcher>(o.dense_grid_step, o.fb_tolerance_px);
-         }},
-    };
-#ifdef MATCHLOC_WITH_TORCH
-    for (auto& learned : learned_matcher_factories()) classical.push_back(std::move(learned));
-#endif
-    return classical;
-  }();
-  return all;
+// In the order users see them, the default first. The learned ones come after them, from
+// libmatchloc_learned.so (matchers/learned_loader.h).
+const std::vector<std::pair<std::string, Factory>>& classical_factories() {
+  static const std::vector<std::pair<std::string, Factory>> classical = {
+      {"sift",
+       [](const MatcherOptions& o) {
+         return sparse("sift", {cv::SIFT::create(feature_count(o, 8000))}, o);
+       }},
+      {"orb", [](const MatcherOptions& o) { return sparse("orb", orb_detection(o), o); }},
+      {"akaze", [](const MatcherOptions& o) { return sparse("akaze", {cv::AKAZE::create()}, o); }},
+      {"dis",
+       [](const MatcherOptions& o) {
+         return std::make_unique<DisMatcher>(o.dense_grid_step, o.fb_tolerance_px);
+       }},
+  };
+  return classical;
 }
 
 void validate(const MatcherOptions& options) {
@@ -74,54 +66,47 @@ void validate(const MatcherOptions& options) {
 
 std::vector<std::string> matcher_names() {
   std::vector<std::string> names;
-  for (const auto& entry : factories()) names.push_back(entry.first);
+  for (const auto& entry : classical_factories()) names.push_back(entry.first);
+  for (const std::string& name : learned::matcher_names()) names.push_back(name);
   return names;
 }
 
 std::unique_ptr<Matcher> make_matcher(const std::string& name, const MatcherOptions& options) {
-  for (const auto& [known_name, factory] : factories()) {
+  for (const auto& [known_name, factory] : classical_factories()) {
     if (known_name != name) continue;
     validate(options);
     return factory(options);
+  }
+  if (learned::is_learned_matcher(name)) {
+    validate(options);
+    for (const auto& [known_name, factory] : learned::registry("--matcher", name).matchers)
+      if (known_name == name) return factory(options);
   }
   std::string known;
   for (const std::string& n : matcher_names()) known += (known.empty() ? "" : ", ") + n;
   throw InputError("--matcher", "unknown matcher '" + name + "' (known: " + known + ")");
 }
 
-std::vector<std::string> flow_estimator_names() {
-#ifdef MATCHLOC_WITH_TORCH
-  return {"raft"};
-#else
-  return {};
-#endif
-}
+std::vector<std::string> flow_estimator_names() { return learned::flow_estimator_names(); }
 
 std::unique_ptr<FlowEstimator> make_flow_estimator(const std::string& name,
                                                    const MatcherOptions& options) {
   validate(options);
-#ifdef MATCHLOC_WITH_TORCH
-  if (auto flow = make_learned_flow(name, options)) return flow;
-#endif
+  if (learned::is_learned_flow_estimator(name)) {
+    for (const auto& [known_name, factory] : learned::registry("--flow", name).flow_estimators)
+      if (known_name == name) return factory(options);
+  }
   std::string known;
   for (const std::string& n : flow_estimator_names()) known += (known.empty() ? "" : ", ") + n;
   throw InputError("--flow", "unknown flow estimator '" + name + "' (known: " +
                                  (known.empty() ? "none: built without LibTorch" : known) + ")");
 }
 
-void prefer_passive_thread_wait(char** argv) {
-#ifdef MATCHLOC_WITH_TORCH
-  deep::reexec_with_passive_openmp_wait(argv);
-#else
-  (void)argv;
-#endif
-}
+bool learned_library_loaded() { return learned::loaded(); }
 
 void configure_threads(int threads) {
   set_thread_count(threads);
-#ifdef MATCHLOC_WITH_TORCH
-  deep::set_torch_threads(threads);
-#endif
+  learned::set_threads(threads);
 }
 
 }  // namespace matchloc

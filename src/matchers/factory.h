@@ -1,5 +1,6 @@
 // matchers: every matcher and flow estimator by name, the classical ones of matching/ and the
-// learned ones of deep/ (LibTorch), and one call that sets the threads they all run on.
+// learned ones of deep/ (LibTorch, loaded at first use), and one call that sets the threads they
+// all run on.
 #pragma once
 
 #include <memory>
@@ -28,9 +29,10 @@ struct MatcherOptions {
   int flow_iterations = 12;    // raft: update iterations
 };
 
-// Classical: "sift", "orb", "akaze", "dis". Learned (built with LibTorch): "loftr-coarse",
-// "loftr", "xfeat", "xfeat-onnx" (fixed 640x480), "aliked" (= "aliked-t16"), "aliked-n16", "raft".
-// Throws InputError for an unknown name (listing the known ones) and for missing or wrong weights.
+// Classical: "sift", "orb", "akaze", "dis". Learned (built with LibTorch, see below):
+// "loftr-coarse", "loftr", "xfeat", "xfeat-onnx" (fixed 640x480), "aliked" (= "aliked-t16"),
+// "aliked-n16", "raft". Throws InputError for an unknown name (listing the known ones) and for
+// missing or wrong weights.
 //
 // Confidence of a match, 0.5 where a match becomes as likely right as wrong: sparse matchers give
 // 1 - 0.5 (d1 / d2) / ratio (d1, d2: distances to the best and second-best descriptor of the
@@ -46,12 +48,17 @@ std::unique_ptr<FlowEstimator> make_flow_estimator(const std::string& name,
                                                    const MatcherOptions& options = {});
 std::vector<std::string> flow_estimator_names();
 
-// Sets the worker threads of OpenCV, the BLAS library and LibTorch (see matching/threads.h).
+// Sets the worker threads of OpenCV, the BLAS library and LibTorch (see matching/threads.h);
+// LibTorch's when its library is opened, if that comes later.
 void configure_threads(int threads);
 
-// Call first thing in main: makes LibTorch's idle OpenMP workers sleep instead of spinning, so
-// that a busy neighbour core does not stall inference (deep/runtime.h; may re-execute the
-// program with OMP_WAIT_POLICY=PASSIVE). Does nothing without LibTorch.
-void prefer_passive_thread_wait(char** argv);
+// The learned models and LibTorch live in a shared library, libmatchloc_learned.so, that
+// make_matcher and make_flow_estimator open at the first learned name (not before: LibTorch
+// takes half a second to load). They set OMP_WAIT_POLICY=PASSIVE first unless it is set, so that
+// LibTorch's idle OpenMP workers sleep instead of spinning on a core another thread needs.
+// $MATCHLOC_LEARNED_LIB names the file, else it is looked for in ../lib beside the executable,
+// then where the build put it; InputError naming the file when it is missing or cannot be opened.
+// Whether it has been opened in this process:
+bool learned_library_loaded();
 
 }  // namespace matchloc

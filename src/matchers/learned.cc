@@ -1,3 +1,6 @@
+// The learned models' side of libmatchloc_learned.so: its one exported function hands out the
+// factories of deep/'s matchers and flow by name (matchers/learned.h). Built only with LibTorch,
+// and linked into the library only, never into the program.
 #include "matchers/learned.h"
 
 #include <cstdlib>
@@ -8,9 +11,10 @@
 #include "deep/aliked/aliked.h"
 #include "deep/loftr/loftr.h"
 #include "deep/raft/raft.h"
+#include "deep/runtime.h"
 #include "deep/xfeat/xfeat.h"
 
-namespace matchloc {
+namespace matchloc::learned {
 namespace {
 
 // Where a model's default files are looked for: $MATCHLOC_MODELS, then the models folder of the
@@ -93,10 +97,10 @@ deep::RaftOptions raft_options(const MatcherOptions& o) {
   return options;
 }
 
-}  // namespace
-
-std::vector<std::pair<std::string, MatcherFactory>> learned_matcher_factories() {
-  return {
+Registry make_registry() {
+  Registry registry;
+  registry.set_threads = &deep::set_torch_threads;
+  registry.matchers = {
       {"xfeat",
        [](const MatcherOptions& o) {
          return deep::make_xfeat_matcher(xfeat_options("xfeat", "xfeat.safetensors", o));
@@ -126,12 +130,18 @@ std::vector<std::pair<std::string, MatcherFactory>> learned_matcher_factories() 
          return deep::make_raft_matcher(raft_options(o), o.dense_grid_step, o.fb_tolerance_px);
        }},
   };
+  registry.flow_estimators = {
+      {"raft", [](const MatcherOptions& o) { return deep::make_raft_flow(raft_options(o)); }},
+  };
+  return registry;
 }
 
-std::unique_ptr<FlowEstimator> make_learned_flow(const std::string& name,
-                                                 const MatcherOptions& options) {
-  if (name == "raft") return deep::make_raft_flow(raft_options(options));
-  return nullptr;
-}
+}  // namespace
+}  // namespace matchloc::learned
 
-}  // namespace matchloc
+// The one symbol the library exports (it is built with hidden visibility): see learned.h.
+extern "C" __attribute__((visibility("default"))) const matchloc::learned::Registry*
+matchloc_learned_registry() {
+  static const matchloc::learned::Registry registry = matchloc::learned::make_registry();
+  return &registry;
+}

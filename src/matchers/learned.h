@@ -1,4 +1,7 @@
-// Internal to matchers/: the learned matchers of deep/, built only with LibTorch.
+// Internal to matchers/: what crosses from libmatchloc_learned.so, the shared library holding the
+// learned models of deep/ and LibTorch, to the program that opens it at the first use of a
+// learned name (learned_loader.h). The library and the program come from the same build, same
+// compiler and same standard library, so C++ types cross as they are; this header is plain C++.
 #pragma once
 
 #include <functional>
@@ -9,14 +12,29 @@
 
 #include "matchers/factory.h"
 
-namespace matchloc {
+namespace matchloc::learned {
 
-using MatcherFactory = std::function<std::unique_ptr<Matcher>(const MatcherOptions&)>;
+// Models of one kind by name, in the order users see them.
+template <class Model, class Options = MatcherOptions>
+using Factories =
+    std::vector<std::pair<std::string, std::function<std::unique_ptr<Model>(const Options&)>>>;
 
-// By name, in the order users see them.
-std::vector<std::pair<std::string, MatcherFactory>> learned_matcher_factories();
+// Bumped whenever Registry changes; checked, with the sizes, when the library is opened.
+inline constexpr int kAbiVersion = 1;
 
-std::unique_ptr<FlowEstimator> make_learned_flow(const std::string& name,
-                                                 const MatcherOptions& options);
+// Everything the library offers. A new kind of model (a depth estimator, the stage-2 refiner)
+// is one more Factories<...> member here, filled in learned.cc.
+struct Registry {
+  int abi_version = kAbiVersion;
+  std::size_t registry_size = sizeof(Registry);
+  std::size_t options_size = sizeof(MatcherOptions);
+  void (*set_threads)(int) = nullptr;  // LibTorch's intra-op threads
+  Factories<Matcher> matchers;
+  Factories<FlowEstimator> flow_estimators;
+};
 
-}  // namespace matchloc
+// The library's one exported symbol: a registry that lives as long as the process.
+inline constexpr const char* kEntryPoint = "matchloc_learned_registry";
+using EntryPoint = const Registry* (*)();
+
+}  // namespace matchloc::learned

@@ -27,14 +27,15 @@ std::string slurp(const fs::path& path) {
   return ss.str();
 }
 
-CliResult run_cli(const std::string& args) {
+// `env`: VAR=value settings for the command, before it.
+CliResult run_cli(const std::string& args, const std::string& env = "") {
   // ctest runs tests in parallel: each test captures into files of its own.
   const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
   const fs::path dir = fs::temp_directory_path();
   const fs::path out = dir / ("matchloc-cli-" + test + ".out"),
                  err = dir / ("matchloc-cli-" + test + ".err");
   const std::string command =
-      std::string(MATCHLOC_CLI) + " " + args + " >" + out.string() + " 2>" + err.string();
+      env + " " + MATCHLOC_CLI + " " + args + " >" + out.string() + " 2>" + err.string();
   const int status = std::system(command.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
 }
@@ -114,6 +115,61 @@ TEST(Cli, WrongOrTruncatedWeightsAreBadInput) {
       matchloc::testing::shared_path("models/xfeat/xfeat.safetensors").string();
   expect_bad_input(run_cli(run + " --matcher loftr-coarse --weights " + xfeat), xfeat);
   expect_bad_input(run_cli(run + " --matcher xfeat-onnx"), "fixed at 640x480");
+}
+#endif
+
+// The files a command had mapped when it ended (MATCHLOC_MAPS_AT_EXIT, see cli/main.cc).
+std::string mapped_files(const std::string& args, const std::string& env = "") {
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const fs::path maps = fs::temp_directory_path() / ("matchloc-cli-" + test + ".maps");
+  fs::remove(maps);
+  const CliResult r = run_cli(args, env + " MATCHLOC_MAPS_AT_EXIT=" + maps.string());
+  EXPECT_LE(r.exit_code, 2) << r.err;
+  const std::string mapped = slurp(maps);
+  EXPECT_NE(mapped.find("[stack]"), std::string::npos) << args << ": no maps written";
+  return mapped;
+}
+
+bool loads_libtorch(const std::string& mapped) {
+  return mapped.find("libtorch") != std::string::npos ||
+         mapped.find("libmatchloc_learned") != std::string::npos ||
+         mapped.find("libgomp") != std::string::npos;
+}
+
+// LibTorch takes half a second to load: help, eval and the classical matchers go without it.
+TEST(Cli, ClassicalCommandsDoNotLoadLibTorch) {
+  EXPECT_FALSE(loads_libtorch(mapped_files("--help")));
+  EXPECT_FALSE(loads_libtorch(mapped_files("run --help")));
+  const fs::path dir = make_folder("cli-no-torch");
+  write_file(dir / "gt.txt", "0 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n2 2 0 0 0 0 0 1\n");
+  EXPECT_FALSE(loads_libtorch(mapped_files("eval --gt " + (dir / "gt.txt").string() + " --pred " +
+                                           (dir / "gt.txt").string())));
+  for (const std::string matcher : {"sift", "orb", "akaze", "dis"})
+    EXPECT_FALSE(loads_libtorch(mapped_files("run " + dir.string() + " --matcher " + matcher +
+                                             " -q -o " + (dir / "out").string())))
+        << matcher;
+}
+
+#ifdef MATCHLOC_WITH_TORCH
+TEST(Cli, LearnedMatchersLoadLibTorchOrNameTheLibrary) {
+  const fs::path dir = make_folder("cli-learned-lib");
+  const std::string run = "run " + dir.string() + " -o " + (dir / "out").string() + " -q";
+  const std::string missing = " --weights " + (dir / "none.safetensors").string();
+  EXPECT_TRUE(loads_libtorch(mapped_files(run + " --matcher aliked" + missing)));
+  expect_bad_input(run_cli(run + " --matcher aliked" + missing,
+                           "MATCHLOC_LEARNED_LIB=" + (dir / "nolib.so").string()),
+                   (dir / "nolib.so").string());
+  write_file(dir / "text.so", "not a library");
+  expect_bad_input(run_cli(run + " --matcher xfeat" + missing,
+                           "MATCHLOC_LEARNED_LIB=" + (dir / "text.so").string()),
+                   (dir / "text.so").string());
+}
+#else
+TEST(Cli, LearnedMatchersWithoutLibTorchAreBadInput) {
+  const fs::path dir = make_folder("cli-learned-off");
+  expect_bad_input(
+      run_cli("run " + dir.string() + " --matcher xfeat -q -o " + (dir / "out").string()),
+      "MATCHLOC_WITH_TORCH=OFF");
 }
 #endif
 

@@ -1,7 +1,9 @@
 // The learned matchers as the pipeline and the CLI get them: by name, with their default weights,
 // and with clear errors for wrong weights or devices.
+#include <ATen/Parallel.h>
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
 
@@ -30,6 +32,25 @@ TEST(LearnedMatchers, AreListedAfterTheClassicalOnes) {
   const std::vector<std::string> names = matcher_names();
   ASSERT_EQ(names.size(), 4 + kLearned.size());
   EXPECT_EQ(std::vector<std::string>(names.begin() + 4, names.end()), kLearned);
+  EXPECT_EQ(flow_estimator_names(), std::vector<std::string>{"raft"});
+  EXPECT_FALSE(learned_library_loaded());  // listing them does not open the library
+}
+
+// ctest runs each test in a process of its own: here the first learned name opens the library,
+// which sets OMP_WAIT_POLICY first (unless set), applies the threads configured before, and
+// throws InputError as the program's own type.
+TEST(LearnedMatchers, OpenTheLibraryAtTheFirstLearnedName) {
+  const bool policy_was_set = std::getenv("OMP_WAIT_POLICY") != nullptr;
+  configure_threads(3);
+  EXPECT_FALSE(learned_library_loaded());
+  MatcherOptions options;
+  options.weights = (testing::temp_dir("learned-first") / "none.safetensors").string();
+  testing::expect_input_error([&] { make_matcher("aliked", options); }, {options.weights});
+  EXPECT_TRUE(learned_library_loaded());
+  EXPECT_EQ(at::get_num_threads(), 3);
+  if (!policy_was_set) EXPECT_STREQ(std::getenv("OMP_WAIT_POLICY"), "PASSIVE");
+  configure_threads(2);  // once open, at once
+  EXPECT_EQ(at::get_num_threads(), 2);
 }
 
 // With the shipped weights every learned matcher finds a pure image shift: its matches agree
