@@ -136,14 +136,26 @@ bool loads_libtorch(const std::string& mapped) {
          mapped.find("libgomp") != std::string::npos;
 }
 
-// LibTorch takes half a second to load: help, eval and the classical matchers go without it.
+// OpenCV's imgcodecs, with GDAL and 120 more libraries (cli/lazy_imgcodecs.cc).
+bool loads_imgcodecs(const std::string& mapped) {
+  return mapped.find("libopencv_imgcodecs") != std::string::npos ||
+         mapped.find("libgdal") != std::string::npos;
+}
+
+// LibTorch takes half a second to load: help, eval and the classical matchers go without it,
+// help and eval without the image codecs too.
 TEST(Cli, ClassicalCommandsDoNotLoadLibTorch) {
-  EXPECT_FALSE(loads_libtorch(mapped_files("--help")));
-  EXPECT_FALSE(loads_libtorch(mapped_files("run --help")));
+  for (const std::string help : {"--help", "run --help"}) {
+    const std::string mapped = mapped_files(help);
+    EXPECT_FALSE(loads_libtorch(mapped)) << help;
+    EXPECT_FALSE(loads_imgcodecs(mapped)) << help;
+  }
   const fs::path dir = make_folder("cli-no-torch");
   write_file(dir / "gt.txt", "0 0 0 0 0 0 0 1\n1 1 0 0 0 0 0 1\n2 2 0 0 0 0 0 1\n");
-  EXPECT_FALSE(loads_libtorch(mapped_files("eval --gt " + (dir / "gt.txt").string() + " --pred " +
-                                           (dir / "gt.txt").string())));
+  const std::string eval = mapped_files("eval --gt " + (dir / "gt.txt").string() + " --pred " +
+                                        (dir / "gt.txt").string());
+  EXPECT_FALSE(loads_libtorch(eval));
+  EXPECT_FALSE(loads_imgcodecs(eval));
   for (const std::string matcher : {"sift", "orb", "akaze", "dis"})
     EXPECT_FALSE(loads_libtorch(mapped_files("run " + dir.string() + " --matcher " + matcher +
                                              " -q -o " + (dir / "out").string())))
