@@ -48,7 +48,9 @@ TEST(LearnedMatchers, OpenTheLibraryAtTheFirstLearnedName) {
   testing::expect_input_error([&] { make_matcher("aliked", options); }, {options.weights});
   EXPECT_TRUE(learned_library_loaded());
   EXPECT_EQ(at::get_num_threads(), 3);
-  if (!policy_was_set) EXPECT_STREQ(std::getenv("OMP_WAIT_POLICY"), "PASSIVE");
+  if (!policy_was_set) {
+    EXPECT_STREQ(std::getenv("OMP_WAIT_POLICY"), "PASSIVE");
+  }
   configure_threads(2);  // once open, at once
   EXPECT_EQ(at::get_num_threads(), 2);
 }
