@@ -1,0 +1,74 @@
+// depth: the depth-map sources of the refiner's inputs, by name. "none" (unknown everywhere) and
+// "triangulated" (stage 1's inliers triangulated with the measured pose, densified) are built
+// here; "midas" (a learned monocular model) is added where LibTorch is built, by deep/.
+#pragma once
+
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+#include "depth/densify.h"
+#include "matching/matcher.h"
+#include "pose/two_view.h"
+
+namespace matchloc {
+
+enum class PairSide { a, b };
+
+// What a depth source may use for one image of a pair. A monocular source needs the image and
+// the camera only; "triangulated" also needs the pair's matches and measured geometry (null or
+// stationary: nothing is known).
+struct DepthContext {
+  cv::Mat gray;  // 8-bit gray image of `side`
+  Camera camera;
+  const std::vector<Match>* matches = nullptr;
+  const MeasuredGeometry* geometry = nullptr;  // R, direction (b_from_a), inliers into matches
+  PairSide side = PairSide::a;
+};
+
+class DepthEstimator {
+ public:
+  virtual ~DepthEstimator() = default;
+  virtual std::string name() const = 0;
+  // CV_32F of the image's size: camera z up to a scale, 0 where unknown.
+  virtual cv::Mat estimate(const DepthContext& context) const = 0;
+};
+
+struct TriangulationOptions {
+  double max_reprojection_px = 2.0;  // in both images
+  double min_parallax_deg = 0.5;     // the rays' angle; smaller: the depth is mostly noise
+  DensifyOptions densify;
+  void validate() const;
+};
+
+// A triangulated inlier: its pixel in the image of the side asked for and its z in that camera,
+// the baseline being 1 (the measured direction is a unit vector).
+struct TriangulatedPoint {
+  cv::Point2f pixel;
+  double depth = 0;
+};
+
+// The stage-1 inliers triangulated (linear, in undistorted normalised coordinates) with the
+// measured R and unit direction, kept when in front of both cameras, reprojecting within
+// max_reprojection_px in both images and seen with at least min_parallax_deg of parallax.
+// Empty for a stationary geometry (no baseline).
+std::vector<TriangulatedPoint> triangulate_inliers(const std::vector<Match>& matches,
+                                                   const MeasuredGeometry& geometry,
+                                                   const Camera& camera, PairSide side,
+                                                   const TriangulationOptions& options = {});
+
+// "none": all 0. "triangulated": the triangulated points' inverse depths densified (densify.h;
+// inverse depth is what varies linearly over a plane's image, and it keeps near surfaces sharp)
+// and inverted, then scaled so that the median known depth is 1 (relative depth, as a monocular
+// model gives it; each image is normalised on its own); 0 where unknown.
+// Throws InputError listing the known names for any other name.
+std::unique_ptr<DepthEstimator> make_depth_estimator(const std::string& name,
+                                                     const TriangulationOptions& options = {});
+std::vector<std::string> depth_estimator_names();
+
+// Scales the positive values of a depth map so that their median is 1 (nothing when none is).
+void normalise_median_depth(cv::Mat& depth);
+
+}  // namespace matchloc

@@ -1,0 +1,188 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/error.h"
+#include "depth/depth_estimator.h"
+#include "depth/match_flow.h"
+#include "io/image.h"
+#include "matchers/factory.h"
+#include "pose/two_view.h"
+#include "support/shared_data.h"
+#include "synth/synth.h"
+
+namespace matchloc {
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// Measured on 2 cores, seed 4, pair 1 -> 2 (21 m apart, 63 sift matches, 59 inliers):
+// triangulated depth median relative error 0.083 (a) / 0.058 (b), coverage 0.30 / 0.33 of the
+// surface pixels; flow from the inliers median end-point error 2.13 px, coverage 0.89. At 320x240
+// and 1 Hz sift keeps only 40-70 matches per pair, so coverage stays near a third; other seeds
+// and pairs give 0.04-0.5 relative error and 1.5-6 px (large motions, few matches).
+const int kPair = 1;
+
+// Frames kPair and kPair + 1 of a small synthetic sequence matched with sift (the hood masked),
+// measured.
+struct MeasuredPair {
+  std::filesystem::path dir;
+  Camera camera;
+  cv::Mat gray_a, gray_b, body;
+  std::vector<Match> matches;
+  TwoViewResult two_view;
+};
+
+const MeasuredPair& measured_pair() {
+  static const MeasuredPair pair = [] {
+    MeasuredPair p;
+    synth::SynthOptions options;
+    options.seed = 4;
+    options.frames = 6;
+    options.width = 320;
+    options.height = 240;
+    p.dir = testing::temp_dir("depth") / "sequence";
+    synth::write_sequence(p.dir.string(), options);
+    p.camera = synth::synth_camera(options);
+    p.gray_a = io::load_gray((p.dir / ("images/" + synth::frame_name(kPair) + ".png")).string());
+    p.gray_b =
+        io::load_gray((p.dir / ("images/" + synth::frame_name(kPair + 1) + ".png")).string());
+    p.body = cv::imread((p.dir / "body_mask.png").string(), cv::IMREAD_GRAYSCALE);
+    const cv::Mat allowed = p.body == 0;
+    const auto matcher = make_matcher("sift");
+    p.matches =
+        matcher->match(*matcher->prepare(p.gray_a, allowed), *matcher->prepare(p.gray_b, allowed));
+    p.two_view = estimate_two_view(p.matches, p.camera, TwoViewOptions{});
+    return p;
+  }();
+  return pair;
+}
+
+struct DepthScore {
+  double median_relative_error = NAN, coverage = 0;
+};
+
+// Both maps scaled to median 1 over the pixels known in both; coverage: the share of the pixels
+// with a true depth (not sky, not hood) where the estimate is known.
+DepthScore score_depth(const cv::Mat& estimate, const cv::Mat& truth, const cv::Mat& body) {
+  std::vector<double> e, g;
+  int surface = 0;
+  for (int y = 0; y < truth.rows; ++y) {
+    for (int x = 0; x < truth.cols; ++x) {
+      if (!(truth.at<float>(y, x) > 0) || body.at<uchar>(y, x) != 0) continue;
+      ++surface;
+      if (estimate.at<float>(y, x) > 0) {
+        e.push_back(estimate.at<float>(y, x));
+        g.push_back(truth.at<float>(y, x));
+      }
+    }
+  }
+  DepthScore score;
+  if (e.empty()) return score;
+  const double me = median(e), mg = median(g);
+  std::vector<double> rel;
+  for (std::size_t i = 0; i < e.size(); ++i)
+    rel.push_back(std::abs(e[i] / me - g[i] / mg) / (g[i] / mg));
+  score.median_relative_error = median(rel);
+  score.coverage = static_cast<double>(e.size()) / surface;
+  return score;
+}
+
+void expect_depth_close(PairSide side, const std::string& truth_file) {
+  const MeasuredPair& p = measured_pair();
+  ASSERT_TRUE(p.two_view.geometry.has_value());
+  DepthContext context;
+  context.gray = side == PairSide::a ? p.gray_a : p.gray_b;
+  context.camera = p.camera;
+  context.matches = &p.matches;
+  context.geometry = &*p.two_view.geometry;
+  context.side = side;
+  const cv::Mat depth = make_depth_estimator("triangulated")->estimate(context);
+  ASSERT_EQ(depth.type(), CV_32F);
+  ASSERT_EQ(depth.size(), context.gray.size());
+  const DepthScore score =
+      score_depth(depth, synth::read_depth((p.dir / truth_file).string()), p.body);
+  std::cout << "triangulated depth: median relative error " << score.median_relative_error
+            << ", coverage " << score.coverage << "\n";
+  EXPECT_LT(score.median_relative_error, 0.15);
+  EXPECT_GT(score.coverage, 0.2);
+}
+
+TEST(DepthTriangulated, FirstImageMatchesTrueDepth) {
+  expect_depth_close(PairSide::a, "depth/" + synth::frame_name(kPair) + ".png");
+}
+
+TEST(DepthTriangulated, SecondImageMatchesTrueDepth) {
+  expect_depth_close(PairSide::b, "depth/" + synth::frame_name(kPair + 1) + ".png");
+}
+
+TEST(DepthTriangulated, MedianIsOneAndUnknownIsZero) {
+  const MeasuredPair& p = measured_pair();
+  ASSERT_TRUE(p.two_view.geometry.has_value());
+  DepthContext context{p.gray_a, p.camera, &p.matches, &*p.two_view.geometry, PairSide::a};
+  const cv::Mat depth = make_depth_estimator("triangulated")->estimate(context);
+  std::vector<double> known;
+  for (int y = 0; y < depth.rows; ++y)
+    for (int x = 0; x < depth.cols; ++x)
+      if (depth.at<float>(y, x) > 0) known.push_back(depth.at<float>(y, x));
+  ASSERT_FALSE(known.empty());
+  EXPECT_NEAR(median(known), 1.0, 1e-3);
+  EXPECT_LT(known.size(), depth.total());  // the hood and the sky stay unknown
+  // Without a measured geometry nothing is known.
+  DepthContext bare{p.gray_a, p.camera, &p.matches, nullptr, PairSide::a};
+  EXPECT_EQ(cv::countNonZero(make_depth_estimator("triangulated")->estimate(bare)), 0);
+  EXPECT_EQ(cv::countNonZero(make_depth_estimator("none")->estimate(context)), 0);
+}
+
+TEST(DepthTriangulated, UnknownNameListsTheKnownOnes) {
+  try {
+    make_depth_estimator("midas-typo");
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("triangulated"), std::string::npos) << e.what();
+  }
+}
+
+TEST(FlowFromMatches, InlierFlowMatchesTrueFlow) {
+  const MeasuredPair& p = measured_pair();
+  ASSERT_TRUE(p.two_view.geometry.has_value());
+  const cv::Mat flow = flow_from_matches(p.matches, p.two_view.geometry->inliers, p.gray_a.size());
+  ASSERT_EQ(flow.type(), CV_32FC2);
+  const cv::Mat truth =
+      synth::read_flow((p.dir / ("flow/" + synth::frame_name(kPair) + ".flo")).string());
+  std::vector<double> epe;
+  int truth_known = 0;
+  for (int y = 0; y < flow.rows; ++y) {
+    for (int x = 0; x < flow.cols; ++x) {
+      const cv::Vec2f t = truth.at<cv::Vec2f>(y, x), f = flow.at<cv::Vec2f>(y, x);
+      if (!synth::flow_known(t) || p.body.at<uchar>(y, x) != 0) continue;
+      ++truth_known;
+      if (std::isfinite(f[0]) && std::isfinite(f[1])) epe.push_back(cv::norm(f - t));
+    }
+  }
+  ASSERT_FALSE(epe.empty());
+  const double median_epe = median(epe), coverage = static_cast<double>(epe.size()) / truth_known;
+  std::cout << "flow from matches: median end-point error " << median_epe << " px, coverage "
+            << coverage << "\n";
+  EXPECT_LT(median_epe, 3.0);
+  EXPECT_GT(coverage, 0.7);
+}
+
+TEST(FlowFromMatches, UnknownFarFromEveryMatch) {
+  const std::vector<Match> matches = {{{10, 10}, {13, 14}, 1.f, -1, -1}};
+  const cv::Mat flow = flow_from_matches(matches, {0}, cv::Size(100, 100));
+  EXPECT_NEAR(flow.at<cv::Vec2f>(10, 10)[0], 3.f, 1e-4);
+  EXPECT_NEAR(flow.at<cv::Vec2f>(12, 12)[1], 4.f, 1e-4);
+  EXPECT_TRUE(std::isnan(flow.at<cv::Vec2f>(90, 90)[0]));
+  EXPECT_THROW(flow_from_matches(matches, {1}, cv::Size(100, 100)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace matchloc
