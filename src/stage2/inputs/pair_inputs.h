@@ -1,0 +1,65 @@
+// stage2/inputs: the inputs of the learned refiner (the paper's "CNN refinement model") for each
+// pair of frames of a sequence: both images, a depth map of each, the flow between them, the
+// time interval and the stage-1 relative pose, with the ground-truth pose as the target,
+// resized to the network's input size. Computed once by running stage 1 (cache.h stores them).
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "depth/depth_estimator.h"
+#include "io/sequence.h"
+#include "matching/matcher.h"
+#include "pipeline/odometry.h"
+#include "stage2/augment/pair_sample.h"
+
+namespace matchloc::stage2 {
+
+struct PairInputOptions {
+  std::string depth = "triangulated";  // depth/depth_estimator.h: "none", "triangulated"
+  // "matches": the stage-1 inliers' displacements densified (depth/match_flow.h; the confident
+  // matches where nothing was measured); "dis": OpenCV's DIS optical flow (medium preset).
+  std::string flow = "matches";
+  cv::Size size{416, 128};  // network input: images, depths and flow resized, intrinsics scaled
+  // Pairs i -> i + k for each k (in usable frames: a frame stage 1 skipped does not count);
+  // k = 1 takes the pipeline's own pair, k > 1 is matched and measured anew from the prepared
+  // frames with the same two-view and heuristic options.
+  std::vector<int> steps{1};
+  TriangulationOptions triangulation;
+  DensifyOptions flow_densify;
+  // Throws InputError naming the option that is out of range or unknown.
+  void validate() const;
+};
+nlohmann::json to_json(const PairInputOptions& options);
+
+struct PairInput {
+  std::size_t from = 0, to = 0;  // frame indices into the sequence
+  int step = 1;
+  PosePath path = PosePath::degenerate;  // how stage 1 made sample.stage1
+  PairSample sample;
+};
+
+struct PairInputs {
+  std::vector<PairInput> pairs;       // in the order the frames come, then by step
+  std::vector<std::string> warnings;  // stage 1's (skipped frames)
+};
+
+using InputProgress = std::function<void(std::size_t done, std::size_t total)>;
+
+// Runs stage 1 (run_odometry with `odometry`) over the sequence with the caller's matcher and
+// builds one PairSample per pair and step: target = ground truth b_from_a where the sequence
+// has it, identity otherwise; stage1 = the pipeline's pose (the heuristics applied); images 8-bit
+// gray. Validates the options first; InputError as run_odometry.
+PairInputs build_pair_inputs(const io::Sequence& sequence, const Matcher& matcher,
+                             const OdometryOptions& odometry, const PairInputOptions& options,
+                             const InputProgress& progress = {});
+
+// A sample's images, depths (nearest: no mixing of known and unknown) and flow (nearest, its
+// components scaled by the axes' factors) resized to `size`, the intrinsics scaled to match.
+PairSample resize_sample(const PairSample& sample, cv::Size size);
+
+}  // namespace matchloc::stage2
