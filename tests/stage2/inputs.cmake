@@ -1,4 +1,5 @@
 # stage2/inputs: the refiner's per-pair inputs from stage 1 and their cache, on a synthetic sequence.
 matchloc_test(test_stage2_inputs
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/inputs_builder_test.cc
+          ${CMAKE_CURRENT_LIST_DIR}/inputs_cache_test.cc
   DEPS matchloc_stage2_inputs matchloc_matchers matchloc_synth)
