@@ -23,7 +23,7 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// Measured on 2 cores, seed 4, pair 1 -> 2 (21 m apart, 63 sift matches, 59 inliers):
+// Measured on 2 cores, seed 4, pair 1 -> 2 (7.9 m apart, 63 sift matches, 59 inliers):
 // triangulated depth median relative error 0.083 (a) / 0.058 (b), coverage 0.30 / 0.33 of the
 // surface pixels; flow from the inliers median end-point error 2.13 px, coverage 0.89. At 320x240
 // and 1 Hz sift keeps only 40-70 matches per pair, so coverage stays near a third; other seeds
@@ -121,6 +121,29 @@ TEST(DepthTriangulated, FirstImageMatchesTrueDepth) {
 
 TEST(DepthTriangulated, SecondImageMatchesTrueDepth) {
   expect_depth_close(PairSide::b, "depth/" + synth::frame_name(kPair + 1) + ".png");
+}
+
+// Before normalisation the points of both sides are in one unit (the unit baseline): the true
+// depth over the triangulated one is the same scale (the pair's baseline in metres) in a and b.
+TEST(DepthTriangulated, BothSidesShareTheBaselineUnit) {
+  const MeasuredPair& p = measured_pair();
+  ASSERT_TRUE(p.two_view.geometry.has_value());
+  double scale[2];
+  for (PairSide side : {PairSide::a, PairSide::b}) {
+    const cv::Mat truth = synth::read_depth(
+        (p.dir / ("depth/" + synth::frame_name(kPair + (side == PairSide::b)) + ".png")).string());
+    std::vector<double> ratio;
+    for (const TriangulatedPoint& t :
+         triangulate_inliers(p.matches, *p.two_view.geometry, p.camera, side)) {
+      const float g = truth.at<float>(static_cast<int>(std::lround(t.pixel.y)),
+                                      static_cast<int>(std::lround(t.pixel.x)));
+      if (g > 0) ratio.push_back(g / t.depth);
+    }
+    ASSERT_GE(ratio.size(), 10u);
+    scale[side == PairSide::b] = median(ratio);
+  }
+  std::cout << "baseline from depth a " << scale[0] << " m, from depth b " << scale[1] << " m\n";
+  EXPECT_NEAR(scale[1] / scale[0], 1.0, 0.05);
 }
 
 TEST(DepthTriangulated, MedianIsOneAndUnknownIsZero) {
