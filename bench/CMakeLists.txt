@@ -15,17 +15,14 @@ add_executable(bench_matchers bench_matchers.cc)
 target_link_libraries(bench_matchers PRIVATE matchloc_bench_pairs matchloc_pose matchloc_matchers
   matchloc_eval matchloc_io nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_definitions(bench_matchers PRIVATE MATCHLOC_SHARED_DIR="${MATCHLOC_SHARED_DIR}")
-if(MATCHLOC_WITH_TORCH)
-  # deep/runtime.h only (plain C++): the OpenMP wait policy is set before LibTorch loads.
-  target_link_libraries(bench_matchers PRIVATE matchloc_deep)
-  target_compile_definitions(bench_matchers PRIVATE MATCHLOC_WITH_TORCH)
-endif()
+# The learned matchers load through matchers/ (libmatchloc_learned.so, opened at first use, with
+# the OpenMP wait policy set before LibTorch loads).
 matchloc_set_warnings(bench_matchers)
 set_target_properties(bench_matchers PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 if(MATCHLOC_WITH_TORCH)
   add_executable(bench_refiner bench_refiner.cc)
-  target_link_libraries(bench_refiner PRIVATE matchloc_stage2_model CLI11::CLI11)
+  target_link_libraries(bench_refiner PRIVATE matchloc_stage2_model matchloc_deep CLI11::CLI11)
   matchloc_set_warnings(bench_refiner)
   set_target_properties(bench_refiner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()

@@ -39,9 +39,6 @@
 #include "pair_sets.h"
 #include "pose/heuristics.h"
 #include "pose/two_view.h"
-#ifdef MATCHLOC_WITH_TORCH
-#include "deep/runtime.h"
-#endif
 
 namespace {
 
@@ -444,9 +441,6 @@ int run(Settings settings, bool set_given) {
 }  // namespace
 
 int main(int argc, char** argv) {
-#ifdef MATCHLOC_WITH_TORCH
-  matchloc::deep::reexec_with_passive_openmp_wait(argv);
-#endif
   Settings settings;
   CLI::App app{
       "Relative-pose accuracy (AUC@5/10/20, SuperGlue/LoFTR protocol) and speed of "

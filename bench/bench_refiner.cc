@@ -10,10 +10,12 @@
 #include <vector>
 
 #include "bench_main.h"
+#include "deep/runtime.h"
 #include "stage2/model/refiner_network.h"
 
 int main(int argc, char** argv) {
   using namespace matchloc;
+  deep::reexec_with_passive_openmp_wait(argv);  // before any LibTorch thread spins
   int threads = 2, runs = 10, channels = 9, height = 128, width = 416;
   std::vector<std::string> encoders = {"resnet18", "resnet34", "efficientnet-b0"};
   CLI::App app{"Forward time of the refiner's encoders"};

@@ -41,8 +41,6 @@ TEST(PairInputs, OneSamplePerConsecutivePairWithTheTruthAsTarget) {
       EXPECT_GT(cv::countNonZero(s.depth_a), 0) << "pair " << i;
     else
       EXPECT_EQ(cv::countNonZero(s.depth_a), 0) << "pair " << i << ": nothing triangulated";
-    std::cout << "pair " << i << " " << to_string(p.path) << " depth known "
-              << cv::countNonZero(s.depth_a) << "\n";
   }
   EXPECT_GE(measured_close, 3);
 }

@@ -14,8 +14,7 @@
 // Cost (Release, 2 LibTorch threads, OMP_WAIT_POLICY=PASSIVE): a 256x256 forward pass took
 // 0.11-0.14 s of CPU time (0.2-0.45 s of wall time on a 2-core machine shared with other jobs);
 // estimate() of a 640x480 image (a 256x192 pass) about 0.1 CPU s. With libgomp's default
-// spinning, on that loaded machine the same pass cost 1-2 CPU s: see
-// reexec_with_passive_openmp_wait in deep/runtime.h.
+// spinning, on that loaded machine the same pass cost 1-2 CPU s: see deep/runtime.h.
 //
 // Weights: a .safetensors of MidasNet_small's state dict (no prefix; 482 tensors, names and
 // shapes checked, all required: scratch.refinenet4.resConfUnit1.* is checked but never runs, as
