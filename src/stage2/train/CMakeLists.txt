@@ -1,0 +1,11 @@
+# stage2/train: the training loop of the learned refiner (LibTorch): samples to tensors, the
+# trainer with checkpoints / resume / curves, ensembles and inference.
+if(NOT MATCHLOC_WITH_TORCH)
+  return()
+endif()
+
+matchloc_library(matchloc_stage2_train
+  SOURCES sample_tensors.cc trainer.cc ensemble.cc
+  DEPS matchloc_stage2_model matchloc_stage2_augment matchloc_core opencv_core opencv_imgproc
+       opencv_imgcodecs nlohmann_json::nlohmann_json)
+target_link_libraries(matchloc_stage2_train PUBLIC torch)
