@@ -84,6 +84,7 @@ TrainOptions tiny_options() {
   return o;
 }
 
+// Compared with == (gtest would print and diff megabytes of weights on a failure).
 std::string file_bytes(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
@@ -158,11 +159,11 @@ TEST(Stage2TrainTrainer, SameSeedGivesTheSameWeightsBitForBit) {
              c = testing::temp_dir("train-det-c");
   train_refiner(o, train, &val, a.string());
   train_refiner(o, train, &val, b.string());
-  EXPECT_EQ(file_bytes(a / "model.safetensors"), file_bytes(b / "model.safetensors"));
-  EXPECT_EQ(file_bytes(a / "curves.csv"), file_bytes(b / "curves.csv"));
+  EXPECT_TRUE(file_bytes(a / "model.safetensors") == file_bytes(b / "model.safetensors"));
+  EXPECT_TRUE(file_bytes(a / "curves.csv") == file_bytes(b / "curves.csv"));
   o.seed = 8;
   train_refiner(o, train, &val, c.string());
-  EXPECT_NE(file_bytes(a / "model.safetensors"), file_bytes(c / "model.safetensors"));
+  EXPECT_TRUE(file_bytes(a / "model.safetensors") != file_bytes(c / "model.safetensors"));
 }
 
 TEST(Stage2TrainTrainer, KilledAndResumedEqualsUninterrupted) {
@@ -188,9 +189,9 @@ TEST(Stage2TrainTrainer, KilledAndResumedEqualsUninterrupted) {
   const TrainResult rest = train_refiner(o, train, &val, parts.string());
   ASSERT_TRUE(rest.completed);
   ASSERT_EQ(rest.curve.size(), 3u);
-  EXPECT_EQ(file_bytes(whole / "model.safetensors"), file_bytes(parts / "model.safetensors"));
-  EXPECT_EQ(file_bytes(whole / "best.safetensors"), file_bytes(parts / "best.safetensors"));
-  EXPECT_EQ(file_bytes(whole / "curves.csv"), file_bytes(parts / "curves.csv"));
+  EXPECT_TRUE(file_bytes(whole / "model.safetensors") == file_bytes(parts / "model.safetensors"));
+  EXPECT_TRUE(file_bytes(whole / "best.safetensors") == file_bytes(parts / "best.safetensors"));
+  EXPECT_TRUE(file_bytes(whole / "curves.csv") == file_bytes(parts / "curves.csv"));
 }
 
 TEST(Stage2TrainTrainer, WritesOneCurveRowPerEpochAndAPlot) {
