@@ -1,7 +1,5 @@
 #include <gtest/gtest.h>
 
-#include <iostream>
-
 #include "core/error.h"
 #include "inputs_sequence.h"
 #include "matchers/factory.h"

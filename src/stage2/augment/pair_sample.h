@@ -31,4 +31,9 @@ inline bool flow_known(const cv::Vec2f& flow) {
 // each other or with the camera, or the camera itself is invalid.
 void validate(const PairSample& sample, const std::string& where);
 
+// The sample at another size: images by area (linear when enlarging), depths and flow nearest
+// (no mixing of known and unknown values), flow vectors and intrinsics scaled with the axes
+// (pixel centres: u' + 0.5 = s (u + 0.5)). The same sample at its own size.
+PairSample resize_sample(const PairSample& sample, const cv::Size& size);
+
 }  // namespace matchloc::stage2

@@ -104,12 +104,6 @@ class CaptureStage final : public PairStage {
   mutable std::deque<WindowFrame> history_;
 };
 
-cv::Mat resize_nearest(const cv::Mat& m, cv::Size size) {
-  cv::Mat out;
-  cv::resize(m, out, size, 0, 0, cv::INTER_NEAREST);
-  return out;
-}
-
 }  // namespace
 
 void PairInputOptions::validate() const {
@@ -142,31 +136,6 @@ nlohmann::json to_json(const PairInputOptions& o) {
             {"min_parallax_deg", o.triangulation.min_parallax_deg},
             {"densify", densify(o.triangulation.densify)}}},
           {"flow_densify", densify(o.flow_densify)}};
-}
-
-PairSample resize_sample(const PairSample& sample, cv::Size size) {
-  const cv::Size from = sample.image_a.size();
-  if (from == size) return sample;
-  const double sx = static_cast<double>(size.width) / from.width;
-  const double sy = static_cast<double>(size.height) / from.height;
-  PairSample out = sample;
-  cv::resize(sample.image_a, out.image_a, size, 0, 0, cv::INTER_AREA);
-  cv::resize(sample.image_b, out.image_b, size, 0, 0, cv::INTER_AREA);
-  out.depth_a = resize_nearest(sample.depth_a, size);
-  out.depth_b = resize_nearest(sample.depth_b, size);
-  out.flow = resize_nearest(sample.flow, size);
-  out.flow.forEach<cv::Vec2f>([&](cv::Vec2f& f, const int*) {
-    f[0] = static_cast<float>(f[0] * sx);
-    f[1] = static_cast<float>(f[1] * sy);
-  });
-  // Pixel centres: u' + 0.5 = s (u + 0.5).
-  out.camera.fx = sample.camera.fx * sx;
-  out.camera.fy = sample.camera.fy * sy;
-  out.camera.cx = (sample.camera.cx + 0.5) * sx - 0.5;
-  out.camera.cy = (sample.camera.cy + 0.5) * sy - 0.5;
-  out.camera.width = size.width;
-  out.camera.height = size.height;
-  return out;
 }
 
 PairInputs build_pair_inputs(const io::Sequence& sequence, const Matcher& matcher,

@@ -58,8 +58,4 @@ PairInputs build_pair_inputs(const io::Sequence& sequence, const Matcher& matche
                              const OdometryOptions& odometry, const PairInputOptions& options,
                              const InputProgress& progress = {});
 
-// A sample's images, depths (nearest: no mixing of known and unknown) and flow (nearest, its
-// components scaled by the axes' factors) resized to `size`, the intrinsics scaled to match.
-PairSample resize_sample(const PairSample& sample, cv::Size size);
-
 }  // namespace matchloc::stage2

@@ -112,30 +112,6 @@ torch::Tensor vector_tensor(const double* values, int64_t n) {
 
 }  // namespace
 
-void resize_sample(PairSample& s, const cv::Size& size) {
-  if (s.image_a.size() == size) return;
-  const double sx = static_cast<double>(size.width) / s.image_a.cols;
-  const double sy = static_cast<double>(size.height) / s.image_a.rows;
-  cv::Mat a, b, da, db, flow;
-  cv::resize(s.image_a, a, size, 0, 0, cv::INTER_LINEAR);
-  cv::resize(s.image_b, b, size, 0, 0, cv::INTER_LINEAR);
-  cv::resize(s.depth_a, da, size, 0, 0, cv::INTER_NEAREST);
-  cv::resize(s.depth_b, db, size, 0, 0, cv::INTER_NEAREST);
-  cv::resize(s.flow, flow, size, 0, 0, cv::INTER_NEAREST);
-  cv::multiply(flow, cv::Scalar(sx, sy), flow);  // NaN stays NaN
-  s.image_a = a;
-  s.image_b = b;
-  s.depth_a = da;
-  s.depth_b = db;
-  s.flow = flow;
-  s.camera.fx *= sx;
-  s.camera.fy *= sy;
-  s.camera.cx = (s.camera.cx + 0.5) * sx - 0.5;
-  s.camera.cy = (s.camera.cy + 0.5) * sy - 0.5;
-  s.camera.width = size.width;
-  s.camera.height = size.height;
-}
-
 NetworkInput to_network_input(const PairSample& sample, const InputOptions& options) {
   options.validate();
   validate(sample, "training pair");

@@ -44,11 +44,6 @@ struct NetworkInput {
   torch::Tensor q_gt;         // [4] float32 (w, x, y, z), w >= 0
 };
 
-// Resizes a sample to `size` (the geometric augmentation crops): images bilinear, depths and
-// flow nearest (no mixing with unknown values), flow vectors and the intrinsics scaled. A no-op
-// at the same size. The trainer uses it to bring augmented samples back to the dataset's size.
-void resize_sample(PairSample& sample, const cv::Size& size);
-
 // InputError (via validate(sample)) when the sample is inconsistent.
 NetworkInput to_network_input(const PairSample& sample, const InputOptions& options);
 

@@ -155,7 +155,7 @@ NetworkInput load_batch(const PairDataset& data, const std::vector<std::size_t>&
                         static_cast<uint32_t>(epoch), static_cast<uint32_t>(indices[k]), 0x41u};
       std::mt19937 rng(seq);
       augment(s, o.augment, rng);
-      resize_sample(s, size);
+      s = resize_sample(s, size);  // the extra rotation crops
     }
     items.push_back(to_network_input(s, o.input));
   }
