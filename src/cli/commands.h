@@ -16,6 +16,7 @@ void add_run_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_synth_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
+void add_features_command(CLI::App& app);
 
 // Flags shared by `run` and `demo` (matcher, pose estimation, heuristics, output), bound to
 // `request`; parse_run_flags() turns the string-valued ones into the request's types.

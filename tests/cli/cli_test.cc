@@ -95,6 +95,22 @@ TEST(Cli, ConfigRepeatsARunAndFramesSelectARange) {
                    "none.json");
 }
 
+TEST(Cli, FeaturesAreComputedOnceThenReadFromTheCache) {
+  const fs::path dir = make_folder("cli-features", 4);
+  const std::string run = "features " + dir.string() +
+                          " --no-static-mask -q --size 64x48 --cache " + (dir / "cache").string();
+  const CliResult first = run_cli(run);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  EXPECT_NE(first.out.find("3 pairs computed into"), std::string::npos) << first.out;
+  const CliResult second = run_cli(run);
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+  EXPECT_NE(second.out.find("3 pairs read from"), std::string::npos) << second.out;
+  const CliResult changed = run_cli(run + " --flow dis");  // another option, another key
+  EXPECT_NE(changed.out.find("computed into"), std::string::npos) << changed.out;
+  expect_bad_input(run_cli(run + " --size 64by48"), "--size");
+  expect_bad_input(run_cli(run + " --depth lidar"), "lidar");
+}
+
 TEST(Cli, HelpAndVersionSucceed) {
   EXPECT_EQ(run_cli("--help").exit_code, 0);
   EXPECT_EQ(run_cli("run --help").exit_code, 0);
