@@ -97,8 +97,9 @@ TEST(Cli, ConfigRepeatsARunAndFramesSelectARange) {
 
 TEST(Cli, FeaturesAreComputedOnceThenReadFromTheCache) {
   const fs::path dir = make_folder("cli-features", 4);
-  const std::string run = "features " + dir.string() +
-                          " --no-static-mask -q --size 64x48 --cache " + (dir / "cache").string();
+  const std::string base =
+      "features " + dir.string() + " --no-static-mask -q --cache " + (dir / "cache").string();
+  const std::string run = base + " --size 64x48";
   const CliResult first = run_cli(run);
   ASSERT_EQ(first.exit_code, 0) << first.err;
   EXPECT_NE(first.out.find("3 pairs computed into"), std::string::npos) << first.out;
@@ -107,7 +108,7 @@ TEST(Cli, FeaturesAreComputedOnceThenReadFromTheCache) {
   EXPECT_NE(second.out.find("3 pairs read from"), std::string::npos) << second.out;
   const CliResult changed = run_cli(run + " --flow dis");  // another option, another key
   EXPECT_NE(changed.out.find("computed into"), std::string::npos) << changed.out;
-  expect_bad_input(run_cli(run + " --size 64by48"), "--size");
+  expect_bad_input(run_cli(base + " --size 64by48"), "--size");
   expect_bad_input(run_cli(run + " --depth lidar"), "lidar");
 }
 
