@@ -81,7 +81,8 @@ void parse_run_flags(const CLI::App& command, const RunFlags& flags, RunRequest&
     return option != nullptr && option->count() > 0;
   };
   if (given("--format")) request.read.format = io::parse_input_format(flags.format);
-  if (given("--frames")) request.read.frames = io::parse_frame_range(flags.frames);
+  // Bound by run and features only (demo's --frames is the synthetic sequence's length).
+  if (!flags.frames.empty()) request.read.frames = io::parse_frame_range(flags.frames);
   if (given("--output-format"))
     request.output_format = io::parse_trajectory_format(flags.output_format);
   if (given("--method"))

@@ -112,6 +112,14 @@ TEST(Cli, FeaturesAreComputedOnceThenReadFromTheCache) {
   expect_bad_input(run_cli(run + " --depth lidar"), "lidar");
 }
 
+TEST(Cli, DemoRendersRunsAndEvaluates) {
+  const fs::path dir = matchloc::testing::temp_dir("cli-demo");
+  const CliResult r = run_cli("demo --frames 6 -q --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* name : {"trajectory.txt", "report.json", "config.json", "metrics.json"})
+    EXPECT_TRUE(fs::exists(dir / "run" / name)) << name;
+}
+
 TEST(Cli, HelpAndVersionSucceed) {
   EXPECT_EQ(run_cli("--help").exit_code, 0);
   EXPECT_EQ(run_cli("run --help").exit_code, 0);
