@@ -19,27 +19,9 @@ struct Builder {
   const Matcher& matcher;
   const OdometryOptions& odometry;
   const PairInputOptions& options;
-  std::unique_ptr<DepthEstimator> depth;
+  PairSampleMaker maker;
 
-  cv::Mat flow(const cv::Mat& a, const cv::Mat& b, const std::vector<Match>& matches,
-               const TwoViewResult& two_view) const {
-    if (options.flow == "dis") {
-      cv::Mat flow;
-      cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM)->calc(a, b, flow);
-      return flow;
-    }
-    std::vector<int> use;
-    if (two_view.geometry) {
-      use = two_view.geometry->inliers;
-    } else {
-      for (std::size_t i = 0; i < matches.size(); ++i)
-        if (matches[i].confidence >= odometry.two_view.min_confidence)
-          use.push_back(static_cast<int>(i));
-    }
-    return flow_from_matches(matches, use, a.size(), options.flow_densify);
-  }
-
-  PairInput make(const WindowFrame& a, const WindowFrame& b, int step,
+  PairInput make(const WindowFrame& a, const WindowFrame& b, int step, const Camera& camera,
                  const std::vector<Match>& matches, const TwoViewResult& two_view,
                  const PairPose& stage1) const {
     PairInput input;
@@ -47,21 +29,10 @@ struct Builder {
     input.to = b.index;
     input.step = step;
     input.path = stage1.path;
-    PairSample s;
-    s.image_a = a.gray;
-    s.image_b = b.gray;
-    s.camera = sequence.camera;
-    s.camera.width = a.gray.cols;
-    s.camera.height = a.gray.rows;
-    const MeasuredGeometry* geometry = two_view.geometry ? &*two_view.geometry : nullptr;
-    s.depth_a = depth->estimate({a.gray, s.camera, &matches, geometry, PairSide::a});
-    s.depth_b = depth->estimate({b.gray, s.camera, &matches, geometry, PairSide::b});
-    s.flow = flow(a.gray, b.gray, matches, two_view);
-    s.dt = b.timestamp - a.timestamp;
+    input.sample = maker.make(a, b, camera, matches, two_view, stage1.pose);
     if (sequence.ground_truth)
-      s.target = (*sequence.ground_truth)[b.index].inverse() * (*sequence.ground_truth)[a.index];
-    s.stage1 = stage1.pose;
-    input.sample = resize_sample(s, options.size);
+      input.sample.target =
+          (*sequence.ground_truth)[b.index].inverse() * (*sequence.ground_truth)[a.index];
     return input;
   }
 };
@@ -83,8 +54,8 @@ class CaptureStage final : public PairStage {
     const WindowFrame& b = history_.back();
     for (int k : builder_.options.steps) {
       if (k == 1) {
-        out_.pairs.push_back(builder_.make(history_[history_.size() - 2], b, 1, pair.matches,
-                                           pair.report.two_view, pair.report.pose));
+        out_.pairs.push_back(builder_.make(history_[history_.size() - 2], b, 1, camera,
+                                           pair.matches, pair.report.two_view, pair.report.pose));
       } else if (history_.size() > static_cast<std::size_t>(k)) {
         const WindowFrame& a = history_[history_.size() - 1 - static_cast<std::size_t>(k)];
         const std::vector<Match> matches = builder_.matcher.match(*a.features, *b.features);
@@ -92,7 +63,7 @@ class CaptureStage final : public PairStage {
             estimate_two_view(matches, camera, builder_.odometry.two_view);
         const PairPose pose =
             apply_heuristics(two_view, b.timestamp - a.timestamp, builder_.odometry.heuristics);
-        out_.pairs.push_back(builder_.make(a, b, k, matches, two_view, pose));
+        out_.pairs.push_back(builder_.make(a, b, k, camera, matches, two_view, pose));
       }
     }
   }
@@ -105,6 +76,47 @@ class CaptureStage final : public PairStage {
 };
 
 }  // namespace
+
+PairSampleMaker::PairSampleMaker(const PairInputOptions& options, double min_confidence)
+    : options_(options), min_confidence_(min_confidence) {
+  options_.validate();
+  depth_ = make_depth_estimator(options_.depth, options_.triangulation);
+}
+
+cv::Mat PairSampleMaker::flow(const cv::Mat& a, const cv::Mat& b, const std::vector<Match>& matches,
+                              const TwoViewResult& two_view) const {
+  if (options_.flow == "dis") {
+    cv::Mat flow;
+    cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM)->calc(a, b, flow);
+    return flow;
+  }
+  std::vector<int> use;
+  if (two_view.geometry) {
+    use = two_view.geometry->inliers;
+  } else {
+    for (std::size_t i = 0; i < matches.size(); ++i)
+      if (matches[i].confidence >= min_confidence_) use.push_back(static_cast<int>(i));
+  }
+  return flow_from_matches(matches, use, a.size(), options_.flow_densify);
+}
+
+PairSample PairSampleMaker::make(const WindowFrame& a, const WindowFrame& b, const Camera& camera,
+                                 const std::vector<Match>& matches, const TwoViewResult& two_view,
+                                 const Pose& stage1) const {
+  PairSample s;
+  s.image_a = a.gray;
+  s.image_b = b.gray;
+  s.camera = camera;
+  s.camera.width = a.gray.cols;
+  s.camera.height = a.gray.rows;
+  const MeasuredGeometry* geometry = two_view.geometry ? &*two_view.geometry : nullptr;
+  s.depth_a = depth_->estimate({a.gray, s.camera, &matches, geometry, PairSide::a});
+  s.depth_b = depth_->estimate({b.gray, s.camera, &matches, geometry, PairSide::b});
+  s.flow = flow(a.gray, b.gray, matches, two_view);
+  s.dt = b.timestamp - a.timestamp;
+  s.stage1 = stage1;
+  return resize_sample(s, options_.size);
+}
 
 void PairInputOptions::validate() const {
   make_depth_estimator(depth, triangulation);  // InputError for an unknown name
@@ -142,8 +154,8 @@ PairInputs build_pair_inputs(const io::Sequence& sequence, const Matcher& matche
                              const OdometryOptions& odometry, const PairInputOptions& options,
                              const InputProgress& progress) {
   options.validate();
-  Builder builder{sequence, matcher, odometry, options,
-                  make_depth_estimator(options.depth, options.triangulation)};
+  const Builder builder{sequence, matcher, odometry, options,
+                        PairSampleMaker(options, odometry.two_view.min_confidence)};
   PairInputs out;
   const CaptureStage stage(builder, out);
   OdometryOptions stage1 = odometry;

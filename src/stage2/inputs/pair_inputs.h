@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <string>
@@ -35,6 +36,30 @@ struct PairInputOptions {
   void validate() const;
 };
 nlohmann::json to_json(const PairInputOptions& options);
+
+// The refiner's sample of one pair from what the pipeline holds (both frames, the pair's
+// matches, its two-view result and stage-1 pose): depth maps, flow and dt, resized to
+// options.size. Used for training (build_pair_inputs) and at inference (stage2/refine) alike, so
+// that both see the same inputs. The target is left identity: the caller sets it where the truth
+// is known.
+class PairSampleMaker {
+ public:
+  // `min_confidence`: of the matches densified into flow where nothing was measured (the
+  // two-view options' own). Validates the options (InputError).
+  PairSampleMaker(const PairInputOptions& options, double min_confidence);
+  PairSample make(const WindowFrame& a, const WindowFrame& b, const Camera& camera,
+                  const std::vector<Match>& matches, const TwoViewResult& two_view,
+                  const Pose& stage1) const;
+  const PairInputOptions& options() const { return options_; }
+
+ private:
+  cv::Mat flow(const cv::Mat& a, const cv::Mat& b, const std::vector<Match>& matches,
+               const TwoViewResult& two_view) const;
+
+  PairInputOptions options_;
+  double min_confidence_;
+  std::unique_ptr<DepthEstimator> depth_;
+};
 
 struct PairInput {
   std::size_t from = 0, to = 0;  // frame indices into the sequence
