@@ -1,5 +1,6 @@
 #include "pipeline/run_config.h"
 
+#include <filesystem>
 #include <fstream>
 #include <set>
 
@@ -45,7 +46,7 @@ class ObjectReader {
     seen_.insert(key);
     static const json kEmpty = json::object();
     const auto it = object_.find(key);
-    return {it == object_.end() ? kEmpty : *it, file_, path(key)};
+    return {it == object_.end() || it->is_null() ? kEmpty : *it, file_, path(key)};
   }
   // Every key of the object must have been read.
   void finish() const {
@@ -74,52 +75,61 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
   const HeuristicOptions& h = o.heuristics;
   json crop = nullptr;
   if (o.mask.crop) crop = {o.mask.crop->x, o.mask.crop->y, o.mask.crop->width, o.mask.crop->height};
-  return {{"input", request.input},
-          {"read",
-           {{"format", io::to_string(request.read.format)},
-            {"frames", io::to_string(request.read.frames)},
-            {"every", request.read.every},
-            {"phase", request.read.phase}}},
-          {"matcher",
-           {{"name", request.matcher},
-            {"weights", weights_file},
-            {"weights_sha256", weights_file.empty() ? "" : io::sha256_of_file(weights_file)},
-            {"device", m.device},
-            {"max_features", m.max_features},
-            {"ratio", m.ratio},
-            {"mutual", m.mutual},
-            {"dense_grid_step", m.dense_grid_step},
-            {"fb_tolerance_px", m.fb_tolerance_px},
-            {"subpixel", m.refine},
-            {"flow_iterations", m.flow_iterations}}},
-          {"two_view",
-           {{"ransac",
-             {{"method", to_string(tv.ransac.method)},
-              {"prob", tv.ransac.prob},
-              {"threshold_px", tv.ransac.threshold_px},
-              {"max_iterations", tv.ransac.max_iterations}}},
-            {"polish", {{"enabled", tv.polish.enabled}, {"widen_factor", tv.polish.widen_factor}}},
-            {"stationary",
-             {{"tolerance_px", tv.stationary.tolerance_px}, {"fraction", tv.stationary.fraction}}},
-            {"min_confidence", tv.min_confidence},
-            {"min_confident_matches", tv.min_confident_matches},
-            {"min_inliers", tv.min_inliers}}},
-          {"heuristics",
-           {{"scale_source", to_string(h.scale_source)},
-            {"constant_m", h.constant_m},
-            {"speed_mps", h.speed_mps},
-            {"no_overlap",
-             {{"axis", vector_json(h.no_overlap.axis)},
-              {"angle", h.no_overlap.angle},
-              {"heading", vector_json(h.no_overlap.heading)}}}}},
-          {"mask",
-           {{"detect_static_regions", o.mask.detect_static_regions},
-            {"mask_path", o.mask.mask_path},
-            {"crop", crop}}},
-          {"gap_threshold_s", o.gap_threshold_s},
-          {"window_frames", o.window_frames},
-          {"refiner", nullptr},
-          {"output_format", io::to_string(request.output_format)}};
+  return {
+      {"input", request.input},
+      {"read",
+       {{"format", io::to_string(request.read.format)},
+        {"frames", io::to_string(request.read.frames)},
+        {"every", request.read.every},
+        {"phase", request.read.phase}}},
+      {"matcher",
+       {{"name", request.matcher},
+        {"weights", weights_file},
+        {"weights_sha256", weights_file.empty() ? "" : io::sha256_of_file(weights_file)},
+        {"device", m.device},
+        {"max_features", m.max_features},
+        {"ratio", m.ratio},
+        {"mutual", m.mutual},
+        {"dense_grid_step", m.dense_grid_step},
+        {"fb_tolerance_px", m.fb_tolerance_px},
+        {"subpixel", m.refine},
+        {"flow_iterations", m.flow_iterations}}},
+      {"two_view",
+       {{"ransac",
+         {{"method", to_string(tv.ransac.method)},
+          {"prob", tv.ransac.prob},
+          {"threshold_px", tv.ransac.threshold_px},
+          {"max_iterations", tv.ransac.max_iterations}}},
+        {"polish", {{"enabled", tv.polish.enabled}, {"widen_factor", tv.polish.widen_factor}}},
+        {"stationary",
+         {{"tolerance_px", tv.stationary.tolerance_px}, {"fraction", tv.stationary.fraction}}},
+        {"min_confidence", tv.min_confidence},
+        {"min_confident_matches", tv.min_confident_matches},
+        {"min_inliers", tv.min_inliers}}},
+      {"heuristics",
+       {{"scale_source", to_string(h.scale_source)},
+        {"constant_m", h.constant_m},
+        {"speed_mps", h.speed_mps},
+        {"no_overlap",
+         {{"axis", vector_json(h.no_overlap.axis)},
+          {"angle", h.no_overlap.angle},
+          {"heading", vector_json(h.no_overlap.heading)}}}}},
+      {"mask",
+       {{"detect_static_regions", o.mask.detect_static_regions},
+        {"mask_path", o.mask.mask_path},
+        {"crop", crop}}},
+      {"gap_threshold_s", o.gap_threshold_s},
+      {"window_frames", o.window_frames},
+      {"refiner",
+       request.refiner_model.empty()
+           ? json(nullptr)
+           : json{{"model", request.refiner_model},
+                  {"sha256", io::sha256_of_file(refiner_description_file(request.refiner_model))}}},
+      {"output_format", io::to_string(request.output_format)}};
+}
+
+std::string refiner_description_file(const std::string& model_dir) {
+  return (std::filesystem::path(model_dir) / "refiner.json").string();
 }
 
 RunRequest read_run_config(const std::string& path) {
@@ -131,6 +141,10 @@ RunRequest read_run_config(const std::string& path) {
   } catch (const json::exception& e) {
     throw InputError(path, std::string("is not valid JSON: ") + e.what());
   }
+  return run_config_from_json(root, path);
+}
+
+RunRequest run_config_from_json(const json& root, const std::string& path) {
   RunRequest request;
   ObjectReader top(root, path, "");
   top.read("input", request.input);
@@ -211,9 +225,19 @@ RunRequest read_run_config(const std::string& path) {
   }
   top.read("gap_threshold_s", o.gap_threshold_s);
   top.read("window_frames", o.window_frames);
-  json refiner;
-  top.read("refiner", refiner);
-  if (!refiner.is_null()) top.fail("refiner", "is not supported by this build yet");
+  ObjectReader refiner = top.child("refiner");
+  std::string refiner_sha256;
+  refiner.read("model", request.refiner_model);
+  refiner.read("sha256", refiner_sha256);
+  refiner.finish();
+  if (!request.refiner_model.empty()) {
+    const std::string description = refiner_description_file(request.refiner_model);
+    if (!std::filesystem::exists(description))
+      refiner.fail("refiner.model", "'" + request.refiner_model + "' holds no refiner.json");
+    if (!refiner_sha256.empty() && io::sha256_of_file(description) != refiner_sha256)
+      refiner.fail("refiner.model",
+                   "'" + description + "' no longer has the SHA-256 " + refiner_sha256);
+  }
   std::string output_format = io::to_string(request.output_format);
   top.read("output_format", output_format);
   top.finish();

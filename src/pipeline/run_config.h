@@ -19,5 +19,12 @@ nlohmann::json run_config_json(const RunRequest& request, const std::string& wei
 // an InputError naming the file and the key. A weights SHA-256 that no longer matches its file
 // is an InputError too: the run could not be repeated.
 RunRequest read_run_config(const std::string& path);
+// The same from parsed JSON, `where` naming its source in errors (e.g. a model's refiner.json,
+// which records the stage-1 run its refiner was trained behind).
+RunRequest run_config_from_json(const nlohmann::json& root, const std::string& where);
+
+// MODEL/refiner.json: the file that describes a trained refiner (stage2/refine) and whose
+// SHA-256 config.json records.
+std::string refiner_description_file(const std::string& model_dir);
 
 }  // namespace matchloc

@@ -145,7 +145,7 @@ std::vector<std::size_t> gap_indices(const OdometryResult& result) {
 
 }  // namespace
 
-RunSummary run_to_folder(const RunRequest& request) {
+RunSummary run_to_folder(const RunRequest& request, const std::vector<const PairStage*>& stages) {
   const std::vector<io::Sequence> sequences = io::read_sequences(request.input, request.read);
   const fs::path dir(request.out_dir);
   std::error_code ec;
@@ -164,7 +164,7 @@ RunSummary run_to_folder(const RunRequest& request) {
                       sequence.frames.size() - 1, !request.quiet);
     OdometryOptions options = request.odometry;
     options.on_progress = [&progress](std::size_t done, std::size_t) { progress.update(done); };
-    const OdometryResult result = run_odometry(sequence, *matcher, options);
+    const OdometryResult result = run_odometry(sequence, *matcher, options, stages);
     progress.finish();
 
     summary.pairs += result.pairs.size();

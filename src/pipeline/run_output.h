@@ -23,6 +23,9 @@ struct RunRequest {
   OdometryOptions odometry;
   std::string out_dir;
   io::TrajectoryFormat output_format = io::TrajectoryFormat::tum;
+  // A trained refiner's folder (stage2/refine): recorded in config.json; the caller builds its
+  // stage and passes it to run_to_folder.
+  std::string refiner_model;
   bool quiet = false;
 };
 
@@ -33,6 +36,8 @@ struct RunSummary {
   std::string metrics_table;  // empty without ground truth
 };
 
-RunSummary run_to_folder(const RunRequest& request);
+// `stages`: run after the heuristics on every pair (run_odometry), e.g. the refiner's.
+RunSummary run_to_folder(const RunRequest& request,
+                         const std::vector<const PairStage*>& stages = {});
 
 }  // namespace matchloc
