@@ -28,6 +28,8 @@ std::atomic<int> thread_count{0};
 
 #ifdef MATCHLOC_WITH_TORCH
 
+void* library_handle = nullptr;  // set once, before `opened`
+
 std::string joined(const std::vector<std::string>& names) {
   std::string all;
   for (const std::string& n : names) all += (all.empty() ? "" : ", ") + n;
@@ -94,6 +96,7 @@ const Registry* open_library(const std::string& where, const std::string& name) 
                                         ", this matchloc expects " + joined(kMatchers) + " and " +
                                         joined(kFlowEstimators) + ": rebuild it with this one");
   if (const int threads = thread_count.load(); threads > 0) registry->set_threads(threads);
+  library_handle = handle;
   return registry;
 }
 
@@ -138,6 +141,15 @@ const Registry& registry(const std::string& where, const std::string& name) {
 }
 
 bool loaded() { return opened.load() != nullptr; }
+
+void* entry_point(const char* symbol, const std::string& where, const std::string& name) {
+  registry(where, name);  // opens the library, or says why it cannot
+#ifdef MATCHLOC_WITH_TORCH
+  if (void* entry = ::dlsym(library_handle, symbol)) return entry;
+#endif
+  throw InputError(where, name + " is missing from the learned-model library (no " +
+                              std::string(symbol) + "): rebuild it with this matchloc");
+}
 
 void set_threads(int threads) {
   thread_count.store(threads);

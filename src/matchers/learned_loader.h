@@ -27,6 +27,10 @@ bool is_learned_flow_estimator(const std::string& name);
 // dlerror() when it cannot be opened.
 const Registry& registry(const std::string& where, const std::string& name);
 
+// Another exported function of the same library (stage 2's refiner registry), opening the
+// library as registry() does. InputError as registry(), or when the symbol is missing.
+void* entry_point(const char* symbol, const std::string& where, const std::string& name);
+
 // Whether the library has been opened in this process.
 bool loaded();
 
