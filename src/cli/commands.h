@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "pipeline/run_output.h"
+#include "stage2/inputs/cache.h"
 
 namespace matchloc::synth {
 struct SynthOptions;
@@ -17,6 +18,7 @@ void add_eval_command(CLI::App& app);
 void add_synth_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
 void add_features_command(CLI::App& app);
+void add_train_command(CLI::App& app);
 
 // Flags shared by `run` and `demo` (matcher, pose estimation, heuristics, output), bound to
 // `request`; parse_run_flags() turns the string-valued ones into the request's types.
@@ -36,7 +38,14 @@ void parse_run_flags(const CLI::App& command, const RunFlags& flags, RunRequest&
 void add_synth_flags(CLI::App& command, synth::SynthOptions& options);
 // Renders a synthetic sequence into out_dir with progress on stderr.
 void render_sequence(const std::string& out_dir, const synth::SynthOptions& options, bool quiet);
-// Runs and prints what was written (and the metrics table when there is ground truth).
+// The refiner's inputs of a sequence's pairs, from the cache or computed (with progress and
+// stage 1's warnings on stderr): `features` and `train`.
+stage2::CachedInputs cached_inputs(const io::Sequence& sequence, const Matcher& matcher,
+                                   const RunRequest& request,
+                                   const stage2::PairInputOptions& inputs,
+                                   const std::string& cache_dir);
+// Runs (with the refiner's stage where request.refiner_model names one) and prints what was
+// written (and the metrics table when there is ground truth).
 void run_and_print(const RunRequest& request);
 
 }  // namespace matchloc::cli

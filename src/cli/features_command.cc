@@ -26,6 +26,19 @@ cv::Size parse_size(const std::string& text) {
 
 }  // namespace
 
+stage2::CachedInputs cached_inputs(const io::Sequence& sequence, const Matcher& matcher,
+                                   const RunRequest& request,
+                                   const stage2::PairInputOptions& inputs,
+                                   const std::string& cache_dir) {
+  Progress progress("pairs " + sequence.id, sequence.frames.size() - 1, !request.quiet);
+  stage2::CachedInputs cached =
+      stage2::load_or_build(sequence, matcher, request.odometry, inputs, cache_dir,
+                            [&progress](std::size_t done, std::size_t) { progress.update(done); });
+  progress.finish();
+  for (const std::string& warning : cached.warnings) std::cerr << "warning: " << warning << "\n";
+  return cached;
+}
+
 void add_features_command(CLI::App& app) {
   auto request = std::make_shared<RunRequest>();
   auto flags = std::make_shared<RunFlags>();
@@ -59,13 +72,8 @@ void add_features_command(CLI::App& app) {
         make_matcher(request->matcher, request->matcher_options);
     const std::vector<io::Sequence> sequences = io::read_sequences(request->input, request->read);
     for (const io::Sequence& sequence : sequences) {
-      Progress progress("pairs " + sequence.id, sequence.frames.size() - 1, !request->quiet);
-      const stage2::CachedInputs cached = stage2::load_or_build(
-          sequence, *matcher, request->odometry, *inputs, feature_flags->cache,
-          [&progress](std::size_t done, std::size_t) { progress.update(done); });
-      progress.finish();
-      for (const std::string& warning : cached.warnings)
-        std::cerr << "warning: " << warning << "\n";
+      const stage2::CachedInputs cached =
+          cached_inputs(sequence, *matcher, *request, *inputs, feature_flags->cache);
       std::cout << sequence.id << ": " << cached.pairs.size() << " pairs "
                 << (cached.built ? "computed into " : "read from ") << cached.dir << "\n";
     }

@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   matchloc::cli::add_synth_command(app);
   matchloc::cli::add_demo_command(app);
   matchloc::cli::add_features_command(app);
+  matchloc::cli::add_train_command(app);
   // Thread counts are set before any subcommand runs, never left to library defaults.
   app.parse_complete_callback([&threads] { matchloc::configure_threads(threads); });
 

@@ -1,10 +1,15 @@
+#include <filesystem>
 #include <iostream>
 
 #include "cli/commands.h"
 #include "core/error.h"
 #include "pipeline/run_config.h"
+#include "stage2/refine/refiner_model.h"
+#include "stage2/refine/refiner_stage.h"
 
 namespace matchloc::cli {
+
+namespace fs = std::filesystem;
 
 void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags) {
   OdometryOptions& odo = request.odometry;
@@ -103,7 +108,19 @@ void parse_run_flags(const CLI::App& command, const RunFlags& flags, RunRequest&
 }
 
 void run_and_print(const RunRequest& request) {
-  const RunSummary summary = run_to_folder(request);
+  std::unique_ptr<stage2::RefinerStage> refiner;
+  if (!request.refiner_model.empty()) {
+    const stage2::RefinerDescription description =
+        stage2::read_refiner_description(request.refiner_model);
+    refiner = std::make_unique<stage2::RefinerStage>(
+        stage2::refiner_registry("--refiner")
+            .load((fs::path(request.refiner_model) / description.model).string(),
+                  request.matcher_options.device),
+        description.inputs, request.odometry.two_view.min_confidence);
+  }
+  std::vector<const PairStage*> stages;
+  if (refiner) stages.push_back(refiner.get());
+  const RunSummary summary = run_to_folder(request, stages);
   for (const std::string& warning : summary.warnings) std::cerr << "warning: " << warning << "\n";
   if (!summary.metrics_table.empty()) std::cout << summary.metrics_table << "\n";
   std::cout << summary.pairs << " pairs; wrote";
@@ -127,8 +144,24 @@ void add_run_command(CLI::App& app) {
         request->matcher_options = base.matcher_options;
         request->odometry = base.odometry;
         request->output_format = base.output_format;
+        request->refiner_model = base.refiner_model;
       },
       "Repeat a run: its OUT/config.json (flags given with it override the file)");
+  // After --config, before the flags: the stage-1 settings the model was trained behind, which
+  // the flags given override.
+  command->add_option_function<std::string>(
+      "--refiner",
+      [request](const std::string& model) {
+        const stage2::RefinerDescription description = stage2::read_refiner_description(model);
+        const RunRequest stage1 =
+            run_config_from_json(description.stage1, refiner_description_file(model));
+        request->matcher = stage1.matcher;
+        request->matcher_options = stage1.matcher_options;
+        request->odometry = stage1.odometry;
+        request->refiner_model = model;
+      },
+      "Stage 2: refine every pair with the model that matchloc train wrote (its stage-1 "
+      "settings unless flags say otherwise)");
   command->add_option("input", request->input,
                       "Folder, KITTI sequence, TUM folder or challenge CSV (or from --config)");
   command->add_option("--format", flags->format, "Input format: auto, folder, kitti, tum, aisg")

@@ -226,6 +226,60 @@ TEST(Cli, LearnedMatchersLoadLibTorchOrNameTheLibrary) {
                            "MATCHLOC_LEARNED_LIB=" + (dir / "text.so").string()),
                    (dir / "text.so").string());
 }
+
+// Train a (smoke-sized) refiner on a synthetic sequence, run with it, repeat that run.
+TEST(Cli, TrainWritesAModelThatRunRefinesWith) {
+  const fs::path dir = matchloc::testing::temp_dir("cli-train");
+  const std::string seq = (dir / "seq").string(), model = (dir / "model").string();
+  ASSERT_EQ(run_cli("synth --seed 3 --frames 7 -q --out " + seq).exit_code, 0);
+  const std::string train = "train --train " + seq + " --val " + seq + "@frames=0:4" +
+                            " --no-static-mask -q --cache " + (dir / "cache").string() + " -o ";
+  const CliResult trained = run_cli(train + model + " --preset smoke");
+  ASSERT_EQ(trained.exit_code, 0) << trained.err;
+  EXPECT_NE(trained.out.find("trained on 6 pairs (3 for validation)"), std::string::npos)
+      << trained.out;
+  const nlohmann::json description = nlohmann::json::parse(slurp(fs::path(model) / "refiner.json"));
+  // Stage 1 refined by default at the training data's mean speed.
+  EXPECT_EQ(description["stage1"]["heuristics"]["scale_source"], "speed");
+  EXPECT_NEAR(description["stage1"]["heuristics"]["speed_mps"].get<double>(),
+              description["training"]["mean_speed_mps"].get<double>(), 1e-12);
+  EXPECT_GT(description["training"]["mean_speed_mps"].get<double>(), 1.0);
+  EXPECT_EQ(description["inputs"]["size"], nlohmann::json({64, 32}));
+
+  const std::string out = (dir / "out").string(), again = (dir / "again").string();
+  const CliResult refined = run_cli("run " + seq + " --refiner " + model + " -q -o " + out);
+  ASSERT_EQ(refined.exit_code, 0) << refined.err;
+  const nlohmann::json report = nlohmann::json::parse(slurp(fs::path(out) / "report.json"));
+  for (const auto& pair : report["sequences"][0]["pairs"])
+    EXPECT_EQ(pair["amended_by"], nlohmann::json({"refiner"}));
+  const nlohmann::json config = nlohmann::json::parse(slurp(fs::path(out) / "config.json"));
+  EXPECT_EQ(config["refiner"]["model"], model);
+  EXPECT_EQ(config["heuristics"]["scale_source"], "speed");  // from the model
+  ASSERT_EQ(run_cli("run --config " + out + "/config.json -q -o " + again).exit_code, 0);
+  EXPECT_EQ(slurp(fs::path(out) / "trajectory.txt"), slurp(fs::path(again) / "trajectory.txt"));
+
+  // A flag given overrides the model's stage-1 setting.
+  ASSERT_EQ(run_cli("run " + seq + " --refiner " + model + " --scale-source const -q -o " + again)
+                .exit_code,
+            0);
+  EXPECT_EQ(
+      nlohmann::json::parse(slurp(fs::path(again) / "config.json"))["heuristics"]["scale_source"],
+      "const");
+
+  expect_bad_input(
+      run_cli("run " + seq + " --refiner " + (dir / "none").string() + " -q -o " + out),
+      "refiner.json");
+  expect_bad_input(run_cli(train + model + "-2 --preset huge"), "--preset");
+  const fs::path no_truth = make_folder("cli-train-no-truth");
+  expect_bad_input(run_cli("train --train " + no_truth.string() + " --preset smoke -q -o " +
+                           (dir / "m").string()),
+                   "ground truth");
+  // Weights that changed after training are refused.
+  const std::string weights =
+      (fs::path(model) / description["weights"][0]["file"].get<std::string>()).string();
+  std::ofstream(weights, std::ios::app) << "x";
+  expect_bad_input(run_cli("run " + seq + " --refiner " + model + " -q -o " + out), "SHA-256");
+}
 #else
 TEST(Cli, LearnedMatchersWithoutLibTorchAreBadInput) {
   const fs::path dir = make_folder("cli-learned-off");
