@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--encoders", encoders, "encoders")->delimiter(',');
   app.add_option("--channels", channels, "input channels")->capture_default_str();
+  app.add_option("--width", width, "input width (the quick preset: 208)")->capture_default_str();
+  app.add_option("--height", height, "input height (the quick preset: 64)")->capture_default_str();
   return bench::run_main("bench_refiner", app, argc, argv, [&] {
     torch::set_num_threads(threads);
     c10::InferenceMode inference;
@@ -45,9 +47,9 @@ int main(int argc, char** argv) {
       for (int run = 0; run < runs; ++run) {
         const auto start = std::chrono::steady_clock::now();
         forward();
-        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
-                                                               start)
-                         .count());
+        ms.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                .count());
       }
       std::sort(ms.begin(), ms.end());
       std::printf("%-16s %8.1f ms\n", name.c_str(), ms[ms.size() / 2]);

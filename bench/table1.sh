@@ -10,7 +10,8 @@
 #             synthetic seeds 1000-1002 (120 frames).
 #
 # usage: bench/table1.sh [--preset quick|full|smoke] [--rows all|both] [--work DIR]
-#                        [--ensemble K] [--synth-frames N]
+#                        [--ensemble K] [--synth-frames N] [--epochs N]
+# (--epochs: of the second-stage-only rows, to fit them in less time; "both" keeps the preset's)
 # rows: stage 1 (10 m); stage 1 with the training data's mean speed; second stage only; + aug;
 #       ensemble; ensemble + aug; both stages (stage 1 at the mean speed + the refiner, aug).
 set -euo pipefail
@@ -18,7 +19,7 @@ cd "$(dirname "$0")/.."
 MATCHLOC=${MATCHLOC:-$PWD/build/bin/matchloc}
 SHARED=${SHARED:-$PWD/../shared}
 KITTI=$SHARED/data/kitti
-preset=quick rows=all work=bench-table1 ensemble=3 synth_frames=120
+preset=quick rows=all work=bench-table1 ensemble=3 synth_frames=120 epochs=()
 while [[ $# -gt 0 ]]; do
   case $1 in
     --preset) preset=$2; shift 2 ;;
@@ -26,6 +27,7 @@ while [[ $# -gt 0 ]]; do
     --work) work=$2; shift 2 ;;
     --ensemble) ensemble=$2; shift 2 ;;
     --synth-frames) synth_frames=$2; shift 2 ;;
+    --epochs) epochs=(--epochs "$2"); shift 2 ;;
     *) echo "table1.sh: unknown option '$1'" >&2; exit 2 ;;
   esac
 done
@@ -68,10 +70,10 @@ evaluate() {
 
 declare -a row_names
 if [[ $rows == all ]]; then
-  train second-only --second-stage-only --no-augment
-  train second-aug --second-stage-only
-  train second-ensemble --second-stage-only --no-augment --ensemble "$ensemble"
-  train second-ensemble-aug --second-stage-only --ensemble "$ensemble"
+  train second-only --second-stage-only --no-augment "${epochs[@]}"
+  train second-aug --second-stage-only "${epochs[@]}"
+  train second-ensemble --second-stage-only --no-augment --ensemble "$ensemble" "${epochs[@]}"
+  train second-ensemble-aug --second-stage-only --ensemble "$ensemble" "${epochs[@]}"
 fi
 train both
 speed=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["training"]["mean_speed_mps"])' \

@@ -116,7 +116,8 @@ void run_and_print(const RunRequest& request) {
         stage2::refiner_registry("--refiner")
             .load((fs::path(request.refiner_model) / description.model).string(),
                   request.matcher_options.device),
-        description.inputs, request.odometry.two_view.min_confidence);
+        description.inputs, request.odometry.two_view.min_confidence,
+        stage2::parse_refiner_use(request.refiner_use));
   }
   std::vector<const PairStage*> stages;
   if (refiner) stages.push_back(refiner.get());
@@ -145,6 +146,7 @@ void add_run_command(CLI::App& app) {
         request->odometry = base.odometry;
         request->output_format = base.output_format;
         request->refiner_model = base.refiner_model;
+        request->refiner_use = base.refiner_use;
       },
       "Repeat a run: its OUT/config.json (flags given with it override the file)");
   // After --config, before the flags: the stage-1 settings the model was trained behind, which
@@ -162,6 +164,12 @@ void add_run_command(CLI::App& app) {
       },
       "Stage 2: refine every pair with the model that matchloc train wrote (its stage-1 "
       "settings unless flags say otherwise)");
+  command
+      ->add_option("--refiner-use", request->refiner_use,
+                   "What the refined pose replaces: magnitude (where stage 1 measured R and the "
+                   "direction, only the length) or pose (all, as the paper)")
+      ->check(CLI::IsMember({"magnitude", "pose"}))
+      ->capture_default_str();
   command->add_option("input", request->input,
                       "Folder, KITTI sequence, TUM folder or challenge CSV (or from --config)");
   command->add_option("--format", flags->format, "Input format: auto, folder, kitti, tum, aisg")

@@ -124,6 +124,7 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
        request.refiner_model.empty()
            ? json(nullptr)
            : json{{"model", request.refiner_model},
+                  {"use", request.refiner_use},
                   {"sha256", io::sha256_of_file(refiner_description_file(request.refiner_model))}}},
       {"output_format", io::to_string(request.output_format)}};
 }
@@ -228,6 +229,7 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
   ObjectReader refiner = top.child("refiner");
   std::string refiner_sha256;
   refiner.read("model", request.refiner_model);
+  refiner.read("use", request.refiner_use);
   refiner.read("sha256", refiner_sha256);
   refiner.finish();
   if (!request.refiner_model.empty()) {

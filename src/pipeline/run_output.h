@@ -26,6 +26,7 @@ struct RunRequest {
   // A trained refiner's folder (stage2/refine): recorded in config.json; the caller builds its
   // stage and passes it to run_to_folder.
   std::string refiner_model;
+  std::string refiner_use = "magnitude";  // stage2/refine's RefinerUse, by name
   bool quiet = false;
 };
 

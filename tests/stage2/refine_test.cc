@@ -61,6 +61,37 @@ TEST(RefinerStage, ReplacesEveryPairsPoseWithTheModelsOnTheTrainingInputs) {
   EXPECT_GT((refined.trajectory.poses.back().t - plain.trajectory.poses.back().t).norm(), 1e-3);
 }
 
+TEST(RefinerStage, MagnitudeUseKeepsWhatStageOneMeasured) {
+  const io::Sequence& sequence = testing::inputs_sequence();
+  const Pose answer{Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()).toRotationMatrix(),
+                    Eigen::Vector3d(0.5, -0.2, 3.0)};
+  std::vector<PairSample> seen;
+  PairInputOptions inputs;
+  inputs.size = {96, 64};
+  const RefinerStage stage(std::make_unique<FixedRefiner>(answer, &seen), inputs, 0.0,
+                           RefinerUse::magnitude);
+  const auto matcher = make_matcher("sift");
+  const OdometryResult refined = run_odometry(sequence, *matcher, {}, {&stage});
+  const OdometryResult plain = run_odometry(sequence, *matcher, {});
+  int essential = 0;
+  for (std::size_t i = 0; i < refined.pairs.size(); ++i) {
+    const PairReport& r = refined.pairs[i];
+    const Pose& stage1 = plain.pairs[i].pose.pose;
+    if (r.pose.path == PosePath::essential) {
+      ++essential;
+      const Eigen::Vector3d& d = r.two_view.geometry->direction;
+      EXPECT_LT((r.pose.pose.R - stage1.R).norm(), 1e-12) << "pair " << i;
+      EXPECT_LT((r.pose.pose.t - std::max(0.0, answer.t.dot(d)) * d).norm(), 1e-12);
+    } else if (!r.two_view.geometry) {
+      EXPECT_LT((r.pose.pose.R - answer.R).norm(), 1e-12) << "pair " << i;
+      EXPECT_LT((r.pose.pose.t - answer.t).norm(), 1e-12);
+    }
+  }
+  EXPECT_GE(essential, 3);
+  EXPECT_EQ(parse_refiner_use("pose"), RefinerUse::pose);
+  EXPECT_THROW(parse_refiner_use("rotation"), InputError);
+}
+
 TEST(TrainPresets, AreValidAndUnknownNamesListTheKnownOnes) {
   for (const TrainPreset& preset : train_presets()) EXPECT_NO_THROW(preset.validate());
   EXPECT_EQ(train_preset("quick").name, "quick");

@@ -1,12 +1,22 @@
 #include "stage2/refine/refiner_stage.h"
 
+#include <algorithm>
+
 #include "core/error.h"
 
 namespace matchloc::stage2 {
 
+RefinerUse parse_refiner_use(const std::string& name) {
+  if (name == "pose") return RefinerUse::pose;
+  if (name == "magnitude") return RefinerUse::magnitude;
+  throw InputError("--refiner-use", "unknown use '" + name + "' (known: magnitude, pose)");
+}
+
+std::string to_string(RefinerUse use) { return use == RefinerUse::pose ? "pose" : "magnitude"; }
+
 RefinerStage::RefinerStage(std::unique_ptr<PoseRefiner> refiner, const PairInputOptions& inputs,
-                           double min_confidence)
-    : refiner_(std::move(refiner)), maker_(inputs, min_confidence) {
+                           double min_confidence, RefinerUse use)
+    : refiner_(std::move(refiner)), maker_(inputs, min_confidence), use_(use) {
   if (!refiner_) throw std::invalid_argument("RefinerStage: no refiner");
 }
 
@@ -16,7 +26,18 @@ void RefinerStage::process(FrameWindow& window, const Camera& camera) const {
   PairReport& report = pair.report;
   const PairSample sample = maker_.make(frames[frames.size() - 2], frames.back(), camera,
                                         pair.matches, report.two_view, report.pose.pose);
-  report.pose.pose = refiner_->refine(sample);
+  const Pose refined = refiner_->refine(sample);
+  const auto& measured = report.two_view.geometry;
+  if (use_ == RefinerUse::pose || !measured) {
+    report.pose.pose = refined;
+  } else if (measured->model == GeometryModel::essential) {
+    // The pose's R is the measured one (the heuristics keep it); the measured unit direction
+    // takes the refined translation's length along it.
+    const Eigen::Vector3d& direction = measured->direction;
+    report.pose.pose.t = std::max(0.0, refined.t.dot(direction)) * direction;
+  } else {  // stationary: the rotation was measured, the (small) translation was assumed zero
+    report.pose.pose.t = refined.t;
+  }
   report.amended_by.push_back(name());
 }
 

@@ -11,17 +11,26 @@
 
 namespace matchloc::stage2 {
 
+// What the refined pose replaces. `pose`: all of it, as the paper does. `magnitude`: only what
+// stage 1 could not measure: a measured rotation stays, a measured direction keeps its line and
+// takes the refined translation's length along it; where nothing was measured (the heuristics'
+// pairs) the refined pose replaces all.
+enum class RefinerUse { pose, magnitude };
+RefinerUse parse_refiner_use(const std::string& name);  // InputError("--refiner-use", ...)
+std::string to_string(RefinerUse use);
+
 class RefinerStage final : public PairStage {
  public:
   // `min_confidence`: the run's two-view option (which matches the flow densifies).
   RefinerStage(std::unique_ptr<PoseRefiner> refiner, const PairInputOptions& inputs,
-               double min_confidence);
+               double min_confidence, RefinerUse use = RefinerUse::pose);
   std::string name() const override { return "refiner"; }
   void process(FrameWindow& window, const Camera& camera) const override;
 
  private:
   std::unique_ptr<PoseRefiner> refiner_;
   PairSampleMaker maker_;
+  RefinerUse use_;
 };
 
 }  // namespace matchloc::stage2
