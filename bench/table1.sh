@@ -4,8 +4,8 @@
 # it with `matchloc run --refiner`; everything lands in WORK/ and is reused when it is there
 # (delete WORK/models/ROW to retrain a row; the features cache is shared by all rows).
 #
-#   Train:    matchloc synth --seed S --frames 120, S = 1..8, and KITTI 07 frames 0-99 (every
-#             pair i -> i+10 and i -> i+20 of the ten 1 Hz phases).
+#   Train:    matchloc synth --seed S --frames 120, S = 1..8, and KITTI 07 frames 0-99 (pairs
+#             i -> i+k and i -> i+2k for k = 5, 10, 15, in every phase: 0.5 to 3 s apart).
 #   Held out: KITTI 07 frames 100-159 at 1 Hz (the ten phases, 50 pairs i -> i+10) and
 #             synthetic seeds 1000-1002 (120 frames).
 #
@@ -42,7 +42,7 @@ for s in 1 2 3 4 5 6 7 8 1000 1001 1002; do
 done
 train_inputs=()
 for s in 1 2 3 4 5 6 7 8; do train_inputs+=(--train "$work/synth-$s"); done
-train_inputs+=(--train "$KITTI@frames=0:100@every=10")
+for every in 5 10 15; do train_inputs+=(--train "$KITTI@frames=0:100@every=$every"); done
 
 train() {  # train ROW [flags]: WORK/models/ROW, timed into WORK/models/ROW.seconds
   local row=$1; shift
