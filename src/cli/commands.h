@@ -38,6 +38,10 @@ void parse_run_flags(const CLI::App& command, const RunFlags& flags, RunRequest&
 void add_synth_flags(CLI::App& command, synth::SynthOptions& options);
 // Renders a synthetic sequence into out_dir with progress on stderr.
 void render_sequence(const std::string& out_dir, const synth::SynthOptions& options, bool quiet);
+// --depth, --flow, --size and --steps of `features` and `train`; parse_size() turns the --size
+// text into a size (InputError("--size") unless WIDTHxHEIGHT of at least 32x32).
+void add_input_flags(CLI::App& command, stage2::PairInputOptions& inputs, std::string& size);
+cv::Size parse_size(const std::string& text);
 // The refiner's inputs of a sequence's pairs, from the cache or computed (with progress and
 // stage 1's warnings on stderr): `features` and `train`.
 stage2::CachedInputs cached_inputs(const io::Sequence& sequence, const Matcher& matcher,

@@ -15,6 +15,8 @@ struct FeatureFlags {
   std::string cache = "matchloc-cache";
 };
 
+}  // namespace
+
 cv::Size parse_size(const std::string& text) {
   int width = 0, height = 0;
   char x = 0;
@@ -24,7 +26,17 @@ cv::Size parse_size(const std::string& text) {
   return {width, height};
 }
 
-}  // namespace
+void add_input_flags(CLI::App& command, stage2::PairInputOptions& inputs, std::string& size) {
+  command.add_option("--depth", inputs.depth, "Depth source: none, triangulated")
+      ->capture_default_str();
+  command.add_option("--flow", inputs.flow, "Flow source: matches, dis")->capture_default_str();
+  command.add_option("--size", size, "Network input size WIDTHxHEIGHT")->capture_default_str();
+  command
+      .add_option("--steps", inputs.steps,
+                  "Pairs i -> i+k for each k (train: default the preset's)")
+      ->delimiter(',')
+      ->capture_default_str();
+}
 
 stage2::CachedInputs cached_inputs(const io::Sequence& sequence, const Matcher& matcher,
                                    const RunRequest& request,
@@ -55,14 +67,7 @@ void add_features_command(CLI::App& app) {
   command->add_option("--frames", flags->frames,
                       "Only frames A:B of the input (B excluded; either end may be left out)");
   command->add_option("--cache", feature_flags->cache, "Cache folder")->capture_default_str();
-  command->add_option("--depth", inputs->depth, "Depth source: none, triangulated")
-      ->capture_default_str();
-  command->add_option("--flow", inputs->flow, "Flow source: matches, dis")->capture_default_str();
-  command->add_option("--size", feature_flags->size, "Network input size WIDTHxHEIGHT")
-      ->capture_default_str();
-  command->add_option("--steps", inputs->steps, "Pairs i -> i+k for each k")
-      ->delimiter(',')
-      ->capture_default_str();
+  add_input_flags(*command, *inputs, feature_flags->size);
   add_run_flags(*command, *request, *flags);
   command->callback([command, request, flags, feature_flags, inputs] {
     parse_run_flags(*command, *flags, *request);

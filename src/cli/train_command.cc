@@ -29,6 +29,8 @@ struct TrainFlags {
   bool no_augment = false;
   bool second_stage_only = false;
   std::string encoder;
+  stage2::PairInputOptions inputs;  // the given ones replace the preset's
+  std::string size;
 };
 
 // "PATH[@frames=A:B][@every=N]": the input read as `run` reads it, only frames A:B, and with
@@ -142,6 +144,7 @@ void add_train_command(CLI::App& app) {
   command->add_option("--encoder", train->encoder,
                       "resnet18, resnet34, efficientnet-b0 (default: the preset's)");
   command->add_flag("--no-augment", train->no_augment, "Train without augmentations");
+  add_input_flags(*command, train->inputs, train->size);
   command->add_flag("--second-stage-only", train->second_stage_only,
                     "The network alone: no stage-1 pose in or added to its output");
   command->add_option("--format", flags->format, "Input format: auto, folder, kitti, tum, aisg")
@@ -150,14 +153,18 @@ void add_train_command(CLI::App& app) {
                       "Only frames A:B of every input (B excluded; @frames= overrides)");
   add_run_flags(*command, *request, *flags);
   command->callback([command, request, flags, train] {
-    const bool speed_given = command->get_option("--speed")->count() > 0 ||
-                             command->get_option("--scale-source")->count() > 0;
+    const auto given = [&command](const char* name) { return command->count(name) > 0; };
+    const bool speed_given = given("--speed") || given("--scale-source");
     parse_run_flags(*command, *flags, *request);
     stage2::TrainPreset preset = stage2::train_preset(train->preset);
     if (train->epochs > 0) preset.epochs = train->epochs;
     if (!train->encoder.empty()) preset.encoder = train->encoder;
     if (train->no_augment) preset.augment = false;
     if (train->second_stage_only) preset.use_stage1_pose = false;
+    if (given("--depth")) preset.inputs.depth = train->inputs.depth;
+    if (given("--flow")) preset.inputs.flow = train->inputs.flow;
+    if (given("--steps")) preset.inputs.steps = train->inputs.steps;
+    if (given("--size")) preset.inputs.size = parse_size(train->size);
     preset.validate();
     // Before the long work: the library must be there.
     const stage2::RefinerRegistry& registry = stage2::refiner_registry("train");

@@ -271,6 +271,7 @@ TEST(Cli, TrainWritesAModelThatRunRefinesWith) {
       run_cli("run " + seq + " --refiner " + (dir / "none").string() + " -q -o " + out),
       "refiner.json");
   expect_bad_input(run_cli(train + model + "-2 --preset huge"), "--preset");
+  expect_bad_input(run_cli(train + model + "-2 --preset smoke --size 10x10"), "--size");
   const fs::path no_truth = make_folder("cli-train-no-truth");
   expect_bad_input(run_cli("train --train " + no_truth.string() + " --preset smoke -q -o " +
                            (dir / "m").string()),
