@@ -29,7 +29,8 @@ cv::Size parse_size(const std::string& text) {
 void add_input_flags(CLI::App& command, stage2::PairInputOptions& inputs, std::string& size) {
   command.add_option("--depth", inputs.depth, "Depth source: none, triangulated")
       ->capture_default_str();
-  command.add_option("--flow", inputs.flow, "Flow source: matches, dis")->capture_default_str();
+  command.add_option("--flow", inputs.flow, "Flow source: matches, dis, raft")
+      ->capture_default_str();
   command.add_option("--size", size, "Network input size WIDTHxHEIGHT")->capture_default_str();
   command
       .add_option("--steps", inputs.steps,

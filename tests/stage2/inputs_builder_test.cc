@@ -43,6 +43,32 @@ TEST(PairInputs, OneSamplePerConsecutivePairWithTheTruthAsTarget) {
   EXPECT_GE(measured_close, 3);
 }
 
+// RAFT estimates flow at every pixel; the densified matches leave gaps (NaN).
+TEST(PairInputs, RaftFlowComesFromTheLearnedLibraryOrSaysWhatIsMissing) {
+  const io::Sequence& sequence = testing::inputs_sequence();
+  PairInputOptions options;
+  options.flow = "raft";
+  options.depth = "none";
+  options.size = {96, 64};
+#ifdef MATCHLOC_WITH_TORCH
+  const PairInputs inputs =
+      build_pair_inputs(sequence, *make_matcher("sift"), OdometryOptions{}, options);
+  ASSERT_EQ(inputs.pairs.size(), sequence.frames.size() - 1);
+  for (const PairInput& p : inputs.pairs) {
+    ASSERT_EQ(p.sample.flow.type(), CV_32FC2);
+    ASSERT_EQ(p.sample.flow.size(), cv::Size(96, 64));
+    EXPECT_TRUE(cv::checkRange(p.sample.flow)) << "pair " << p.from;
+  }
+#else
+  try {
+    build_pair_inputs(sequence, *make_matcher("sift"), OdometryOptions{}, options);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("LibTorch"), std::string::npos) << e.what();
+  }
+#endif
+}
+
 TEST(PairInputs, LongerStepsAreMeasuredFromThePreparedFrames) {
   const io::Sequence& sequence = testing::inputs_sequence();
   PairInputOptions options;

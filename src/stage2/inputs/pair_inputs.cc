@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "depth/match_flow.h"
+#include "matchers/factory.h"
 #include "pose/heuristics.h"
 
 namespace matchloc::stage2 {
@@ -81,10 +82,12 @@ PairSampleMaker::PairSampleMaker(const PairInputOptions& options, double min_con
     : options_(options), min_confidence_(min_confidence) {
   options_.validate();
   depth_ = make_depth_estimator(options_.depth, options_.triangulation);
+  if (options_.flow == "raft") raft_ = make_flow_estimator("raft");
 }
 
 cv::Mat PairSampleMaker::flow(const cv::Mat& a, const cv::Mat& b, const std::vector<Match>& matches,
                               const TwoViewResult& two_view) const {
+  if (raft_) return raft_->estimate(a, b);
   if (options_.flow == "dis") {
     cv::Mat flow;
     cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM)->calc(a, b, flow);
@@ -120,8 +123,8 @@ PairSample PairSampleMaker::make(const WindowFrame& a, const WindowFrame& b, con
 
 void PairInputOptions::validate() const {
   make_depth_estimator(depth, triangulation);  // InputError for an unknown name
-  if (flow != "matches" && flow != "dis")
-    throw InputError("--flow", "unknown flow source '" + flow + "' (known: matches, dis)");
+  if (flow != "matches" && flow != "dis" && flow != "raft")
+    throw InputError("--flow", "unknown flow source '" + flow + "' (known: matches, dis, raft)");
   if (size.width < 8 || size.height < 8)
     throw InputError("--input-size", "the network input must be at least 8x8");
   if (steps.empty()) throw InputError("--steps", "at least one step");

@@ -14,6 +14,7 @@
 
 #include "depth/depth_estimator.h"
 #include "io/sequence.h"
+#include "matching/flow.h"
 #include "matching/matcher.h"
 #include "pipeline/odometry.h"
 #include "stage2/augment/pair_sample.h"
@@ -23,7 +24,9 @@ namespace matchloc::stage2 {
 struct PairInputOptions {
   std::string depth = "triangulated";  // depth/depth_estimator.h: "none", "triangulated"
   // "matches": the stage-1 inliers' displacements densified (depth/match_flow.h; the confident
-  // matches where nothing was measured); "dis": OpenCV's DIS optical flow (medium preset).
+  // matches where nothing was measured); "dis": OpenCV's DIS optical flow (medium preset);
+  // "raft": RAFT-small (needs LibTorch; its default weights, as `--matcher raft`), at the
+  // frames' own size.
   std::string flow = "matches";
   cv::Size size{416, 128};  // network input: images, depths and flow resized, intrinsics scaled
   // Pairs i -> i + k for each k (in usable frames: a frame stage 1 skipped does not count);
@@ -59,6 +62,7 @@ class PairSampleMaker {
   PairInputOptions options_;
   double min_confidence_;
   std::unique_ptr<DepthEstimator> depth_;
+  std::unique_ptr<FlowEstimator> raft_;  // with flow "raft" only
 };
 
 struct PairInput {
