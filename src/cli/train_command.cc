@@ -25,7 +25,8 @@ struct TrainFlags {
   int ensemble = 1;
   uint64_t seed = 0;
   bool resume = false;
-  int epochs = 0;  // 0: the preset's
+  int epochs = 0;            // 0: the preset's
+  double learning_rate = 0;  // 0: the preset's
   bool no_augment = false;
   bool second_stage_only = false;
   std::string encoder;
@@ -141,6 +142,8 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--epochs", train->epochs, "Epochs (default: the preset's)")
       ->check(CLI::PositiveNumber);
+  command->add_option("--lr", train->learning_rate, "Peak learning rate (default: the preset's)")
+      ->check(CLI::PositiveNumber);
   command->add_option("--encoder", train->encoder,
                       "resnet18, resnet34, efficientnet-b0 (default: the preset's)");
   command->add_flag("--no-augment", train->no_augment, "Train without augmentations");
@@ -158,6 +161,7 @@ void add_train_command(CLI::App& app) {
     parse_run_flags(*command, *flags, *request);
     stage2::TrainPreset preset = stage2::train_preset(train->preset);
     if (train->epochs > 0) preset.epochs = train->epochs;
+    if (train->learning_rate > 0) preset.learning_rate = train->learning_rate;
     if (!train->encoder.empty()) preset.encoder = train->encoder;
     if (train->no_augment) preset.augment = false;
     if (train->second_stage_only) preset.use_stage1_pose = false;
@@ -192,16 +196,13 @@ void add_train_command(CLI::App& app) {
 
     const std::unique_ptr<Matcher> matcher =
         make_matcher(request->matcher, request->matcher_options);
-    nlohmann::json record = {{"preset", preset.name},
-                             {"encoder", preset.encoder},
-                             {"epochs", preset.epochs},
-                             {"augment", preset.augment},
-                             {"use_stage1_pose", preset.use_stage1_pose},
-                             {"ensemble", train->ensemble},
-                             {"seed", train->seed},
-                             {"mean_speed_mps", speed},
-                             {"train", nlohmann::json::array()},
-                             {"val", nlohmann::json::array()}};
+    nlohmann::json record = {
+        {"preset", preset.name},         {"encoder", preset.encoder},
+        {"epochs", preset.epochs},       {"learning_rate", preset.learning_rate},
+        {"augment", preset.augment},     {"use_stage1_pose", preset.use_stage1_pose},
+        {"ensemble", train->ensemble},   {"seed", train->seed},
+        {"mean_speed_mps", speed},       {"train", nlohmann::json::array()},
+        {"val", nlohmann::json::array()}};
     stage2::TrainJob job;
     job.train = samples_of(train_sequences, *matcher, *request, preset.inputs, train->cache,
                            record["train"]);
