@@ -27,7 +27,7 @@ cv::Size parse_size(const std::string& text) {
 }
 
 void add_input_flags(CLI::App& command, stage2::PairInputOptions& inputs, std::string& size) {
-  command.add_option("--depth", inputs.depth, "Depth source: none, triangulated")
+  command.add_option("--depth", inputs.depth, "Depth source: none, triangulated, midas")
       ->capture_default_str();
   command.add_option("--flow", inputs.flow, "Flow source: matches, dis, raft")
       ->capture_default_str();

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "matchers/factory.h"
 
 namespace matchloc {
 namespace {
@@ -129,13 +130,40 @@ void normalise_median_depth(cv::Mat& depth) {
   if (*mid > 0) depth /= *mid;
 }
 
-std::vector<std::string> depth_estimator_names() { return {"none", "triangulated"}; }
+// A monocular model's relative inverse depth inverted (z up to scale, and up to the model's
+// unknown shift), 0 where it is not positive; median 1 as the triangulated depth.
+class MonocularDepthEstimator final : public DepthEstimator {
+ public:
+  explicit MonocularDepthEstimator(std::unique_ptr<MonocularDepth> model)
+      : model_(std::move(model)) {}
+  std::string name() const override { return model_->name(); }
+  cv::Mat estimate(const DepthContext& context) const override {
+    const cv::Mat inverse = model_->inverse_depth(context.gray);
+    cv::Mat depth(inverse.size(), CV_32F, cv::Scalar(0));
+    for (int y = 0; y < inverse.rows; ++y)
+      for (int x = 0; x < inverse.cols; ++x)
+        if (const float v = inverse.at<float>(y, x); v > 0) depth.at<float>(y, x) = 1.0f / v;
+    normalise_median_depth(depth);
+    return depth;
+  }
+
+ private:
+  std::unique_ptr<MonocularDepth> model_;
+};
+
+std::vector<std::string> depth_estimator_names() {
+  std::vector<std::string> names = {"none", "triangulated"};
+  for (const std::string& name : monocular_depth_names()) names.push_back(name);
+  return names;
+}
 
 std::unique_ptr<DepthEstimator> make_depth_estimator(const std::string& name,
                                                      const TriangulationOptions& options) {
   options.validate();
   if (name == "none") return std::make_unique<NoDepth>();
   if (name == "triangulated") return std::make_unique<TriangulatedDepth>(options);
+  if (is_monocular_depth_model(name))
+    return std::make_unique<MonocularDepthEstimator>(make_monocular_depth(name));
   std::string known;
   for (const std::string& n : depth_estimator_names()) known += (known.empty() ? "" : ", ") + n;
   throw InputError("--depth", "unknown depth source '" + name + "' (known: " + known + ")");

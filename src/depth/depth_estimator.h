@@ -62,7 +62,9 @@ std::vector<TriangulatedPoint> triangulate_inliers(const std::vector<Match>& mat
 // "none": all 0. "triangulated": the triangulated points' inverse depths densified (densify.h;
 // inverse depth is what varies linearly over a plane's image, and it keeps near surfaces sharp)
 // and inverted, then scaled so that the median known depth is 1 (relative depth, as a monocular
-// model gives it; each image is normalised on its own); 0 where unknown.
+// model gives it; each image is normalised on its own); 0 where unknown. "midas" (built with
+// LibTorch, matchers/factory.h): the model's relative inverse depth inverted, median 1 (up to the
+// model's unknown shift too); with random weights, as here, meaningless.
 // Throws InputError listing the known names for any other name.
 std::unique_ptr<DepthEstimator> make_depth_estimator(const std::string& name,
                                                      const TriangulationOptions& options = {});

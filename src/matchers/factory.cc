@@ -102,6 +102,24 @@ std::unique_ptr<FlowEstimator> make_flow_estimator(const std::string& name,
                                  (known.empty() ? "none: built without LibTorch" : known) + ")");
 }
 
+std::vector<std::string> monocular_depth_names() { return learned::depth_model_names(); }
+bool is_monocular_depth_model(const std::string& name) {
+  return learned::is_learned_depth_model(name);
+}
+
+std::unique_ptr<MonocularDepth> make_monocular_depth(const std::string& name,
+                                                     const MatcherOptions& options) {
+  validate(options);
+  if (learned::is_learned_depth_model(name)) {
+    for (const auto& [known_name, factory] : learned::registry("--depth", name).depth_models)
+      if (known_name == name) return factory(options);
+  }
+  std::string known;
+  for (const std::string& n : monocular_depth_names()) known += (known.empty() ? "" : ", ") + n;
+  throw InputError("--depth", "unknown depth model '" + name + "' (known: " +
+                                  (known.empty() ? "none: built without LibTorch" : known) + ")");
+}
+
 bool learned_library_loaded() { return learned::loaded(); }
 
 void configure_threads(int threads) {

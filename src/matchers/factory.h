@@ -9,6 +9,7 @@
 
 #include "matching/flow.h"
 #include "matching/matcher.h"
+#include "matching/monocular_depth.h"
 
 namespace matchloc {
 
@@ -47,6 +48,16 @@ std::vector<std::string> matcher_names();
 std::unique_ptr<FlowEstimator> make_flow_estimator(const std::string& name,
                                                    const MatcherOptions& options = {});
 std::vector<std::string> flow_estimator_names();
+
+// "midas" where built with LibTorch (MiDaS v2.1 small: its official weights converted under
+// midas-small/, else the seeded random ones, with a warning). Weights and device as for the
+// matchers; InputError for an unknown name or unusable weights.
+std::unique_ptr<MonocularDepth> make_monocular_depth(const std::string& name,
+                                                     const MatcherOptions& options = {});
+std::vector<std::string> monocular_depth_names();
+// Whether `name` is a monocular depth model, built here or not (make_monocular_depth then says
+// what is missing).
+bool is_monocular_depth_model(const std::string& name);
 
 // Sets the worker threads of OpenCV, the BLAS library and LibTorch (see matching/threads.h);
 // LibTorch's when its library is opened, if that comes later.

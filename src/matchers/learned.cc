@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "deep/aliked/aliked.h"
 #include "deep/loftr/loftr.h"
+#include "deep/midas/midas.h"
 #include "deep/raft/raft.h"
 #include "deep/runtime.h"
 #include "deep/xfeat/xfeat.h"
@@ -97,6 +98,23 @@ deep::RaftOptions raft_options(const MatcherOptions& o) {
   return options;
 }
 
+class MidasModel final : public MonocularDepth {
+ public:
+  explicit MidasModel(const MatcherOptions& o)
+      : midas_(weights_for("midas", o,
+                           {"midas-small/midas_v21_small_256.safetensors",
+                            "midas-small-random/midas_v21_small_256_random_q8.safetensors"},
+                           "seeded random weights, for checking the port only: its depth is "
+                           "meaningless; convert the official midas_v21_small_256.pt with "
+                           "tools/convert_weights.py"),
+               o.device) {}
+  std::string name() const override { return "midas"; }
+  cv::Mat inverse_depth(const cv::Mat& image) const override { return midas_.estimate(image); }
+
+ private:
+  deep::MidasDepth midas_;
+};
+
 Registry make_registry() {
   Registry registry;
   registry.set_threads = &deep::set_torch_threads;
@@ -132,6 +150,12 @@ Registry make_registry() {
   };
   registry.flow_estimators = {
       {"raft", [](const MatcherOptions& o) { return deep::make_raft_flow(raft_options(o)); }},
+  };
+  registry.depth_models = {
+      {"midas",
+       [](const MatcherOptions& o) -> std::unique_ptr<MonocularDepth> {
+         return std::make_unique<MidasModel>(o);
+       }},
   };
   return registry;
 }

@@ -20,7 +20,7 @@ using Factories =
     std::vector<std::pair<std::string, std::function<std::unique_ptr<Model>(const Options&)>>>;
 
 // Bumped whenever Registry changes; checked, with the sizes, when the library is opened.
-inline constexpr int kAbiVersion = 1;
+inline constexpr int kAbiVersion = 2;
 
 // Everything the library offers. A new kind of model (a depth estimator, the stage-2 refiner)
 // is one more Factories<...> member here, filled in learned.cc.
@@ -31,6 +31,7 @@ struct Registry {
   void (*set_threads)(int) = nullptr;  // LibTorch's intra-op threads
   Factories<Matcher> matchers;
   Factories<FlowEstimator> flow_estimators;
+  Factories<MonocularDepth> depth_models;
 };
 
 // The library's one exported symbol: a registry that lives as long as the process.

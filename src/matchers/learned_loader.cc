@@ -22,6 +22,7 @@ namespace fs = std::filesystem;
 const std::vector<std::string> kMatchers = {"xfeat",  "xfeat-onnx", "loftr-coarse", "loftr",
                                             "aliked", "aliked-t16", "aliked-n16",   "raft"};
 const std::vector<std::string> kFlowEstimators = {"raft"};
+const std::vector<std::string> kDepthModels = {"midas"};
 
 std::atomic<const Registry*> opened{nullptr};
 std::atomic<int> thread_count{0};
@@ -90,7 +91,8 @@ const Registry* open_library(const std::string& where, const std::string& name) 
     throw InputError(file.string(),
                      "comes from another build of matchloc: rebuild it with this one");
   if (names_of(registry->matchers) != kMatchers ||
-      names_of(registry->flow_estimators) != kFlowEstimators)
+      names_of(registry->flow_estimators) != kFlowEstimators ||
+      names_of(registry->depth_models) != kDepthModels)
     throw InputError(file.string(), "offers the matchers " + joined(names_of(registry->matchers)) +
                                         " and flow " + joined(names_of(registry->flow_estimators)) +
                                         ", this matchloc expects " + joined(kMatchers) + " and " +
@@ -121,8 +123,10 @@ bool contains(const std::vector<std::string>& names, const std::string& name) {
 
 const std::vector<std::string>& matcher_names() { return if_built(kMatchers); }
 const std::vector<std::string>& flow_estimator_names() { return if_built(kFlowEstimators); }
+const std::vector<std::string>& depth_model_names() { return if_built(kDepthModels); }
 bool is_learned_matcher(const std::string& name) { return contains(kMatchers, name); }
 bool is_learned_flow_estimator(const std::string& name) { return contains(kFlowEstimators, name); }
+bool is_learned_depth_model(const std::string& name) { return contains(kDepthModels, name); }
 
 const Registry& registry(const std::string& where, const std::string& name) {
   if (const Registry* registry = opened.load()) return *registry;

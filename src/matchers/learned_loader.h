@@ -13,11 +13,13 @@ namespace matchloc::learned {
 // In the order users see them; empty where matchloc was built without LibTorch.
 const std::vector<std::string>& matcher_names();
 const std::vector<std::string>& flow_estimator_names();
+const std::vector<std::string>& depth_model_names();
 
 // Names every model that needs the library, built or not: a learned name asked of a build
 // without LibTorch is told so instead of being unknown.
 bool is_learned_matcher(const std::string& name);
 bool is_learned_flow_estimator(const std::string& name);
+bool is_learned_depth_model(const std::string& name);
 
 // The library's registry, opened on the first call: $MATCHLOC_LEARNED_LIB when set, else
 // ../lib/libmatchloc_learned.so beside the executable, else the file this build made.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
 #include "depth/depth_estimator.h"
@@ -171,6 +172,48 @@ TEST(DepthTriangulated, UnknownNameListsTheKnownOnes) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("triangulated"), std::string::npos) << e.what();
   }
+}
+
+// "midas": the model's inverse depth inverted and scaled to median 1 (meaningless values with
+// the random weights here, but the plumbing and the inversion are checked).
+TEST(DepthMidas, InvertsTheModelsInverseDepthOrSaysWhatIsMissing) {
+  cv::Mat gray(96, 128, CV_8U);
+  cv::randu(gray, 0, 255);
+  cv::GaussianBlur(gray, gray, {0, 0}, 3);
+  DepthContext context;
+  context.gray = gray;
+  context.camera.fx = context.camera.fy = 100;
+  context.camera.cx = 64;
+  context.camera.cy = 48;
+  context.camera.width = 128;
+  context.camera.height = 96;
+#ifdef MATCHLOC_WITH_TORCH
+  const cv::Mat depth = make_depth_estimator("midas")->estimate(context);
+  ASSERT_EQ(depth.type(), CV_32F);
+  ASSERT_EQ(depth.size(), gray.size());
+  const cv::Mat inverse = make_monocular_depth("midas")->inverse_depth(gray);
+  std::vector<double> known, products;
+  for (int y = 0; y < depth.rows; ++y)
+    for (int x = 0; x < depth.cols; ++x) {
+      const float d = depth.at<float>(y, x), v = inverse.at<float>(y, x);
+      EXPECT_EQ(d > 0, v > 0) << x << "," << y;
+      if (d > 0) {
+        known.push_back(d);
+        products.push_back(d * v);  // the one scale of the median normalisation
+      }
+    }
+  ASSERT_GT(known.size(), 10u);  // the random weights' map is mostly 0 (ReLU): unknown there
+  EXPECT_NEAR(median(known), 1.0, 1e-3);
+  const auto [lo, hi] = std::minmax_element(products.begin(), products.end());
+  EXPECT_NEAR(*lo / *hi, 1.0, 1e-5);
+#else
+  try {
+    make_depth_estimator("midas");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("LibTorch"), std::string::npos) << e.what();
+  }
+#endif
 }
 
 TEST(FlowFromMatches, InlierFlowMatchesTrueFlow) {

@@ -122,7 +122,12 @@ PairSample PairSampleMaker::make(const WindowFrame& a, const WindowFrame& b, con
 }
 
 void PairInputOptions::validate() const {
-  make_depth_estimator(depth, triangulation);  // InputError for an unknown name
+  // The name only: a learned model is loaded when the inputs are made, not to check options.
+  const std::vector<std::string> depths = depth_estimator_names();
+  if (std::find(depths.begin(), depths.end(), depth) == depths.end() &&
+      !is_monocular_depth_model(depth))
+    make_depth_estimator(depth, triangulation);  // InputError listing the known names
+  triangulation.validate();
   if (flow != "matches" && flow != "dis" && flow != "raft")
     throw InputError("--flow", "unknown flow source '" + flow + "' (known: matches, dis, raft)");
   if (size.width < 8 || size.height < 8)

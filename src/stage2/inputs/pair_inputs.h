@@ -22,7 +22,7 @@
 namespace matchloc::stage2 {
 
 struct PairInputOptions {
-  std::string depth = "triangulated";  // depth/depth_estimator.h: "none", "triangulated"
+  std::string depth = "triangulated";  // depth/depth_estimator.h: "none", "triangulated", "midas"
   // "matches": the stage-1 inliers' displacements densified (depth/match_flow.h; the confident
   // matches where nothing was measured); "dis": OpenCV's DIS optical flow (medium preset);
   // "raft": RAFT-small (needs LibTorch; its default weights, as `--matcher raft`), at the

@@ -30,6 +30,7 @@ TrainOptions train_options(const TrainJob& job) {
   o.refiner.image_channels = o.input.image_channels();
   o.refiner.in_channels = input_channels(o.input);
   o.refiner.use_stage1_pose = p.use_stage1_pose;
+  o.refiner.stage1_pose_to_head = p.use_stage1_pose;  // no stage-1 pose, none into the head
   o.loss.beta = p.beta;
   o.augment_enabled = p.augment;
   o.epochs = p.epochs;
