@@ -270,9 +270,11 @@ TEST(Cli, TrainWritesAModelThatRunRefinesWith) {
   expect_bad_input(
       run_cli("run " + seq + " --refiner " + (dir / "none").string() + " -q -o " + out),
       "refiner.json");
-  // The second-stage-only network trains and runs too.
+  // The second-stage-only network trains and runs too, as an ensemble.
   const std::string alone = (dir / "alone").string();
-  ASSERT_EQ(run_cli(train + alone + " --preset smoke --epochs 1 --second-stage-only").exit_code, 0);
+  ASSERT_EQ(run_cli(train + alone + " --preset smoke --epochs 1 --second-stage-only --ensemble 2")
+                .exit_code,
+            0);
   const CliResult alone_run = run_cli("run " + seq + " --refiner " + alone + " -q -o " + again);
   ASSERT_EQ(alone_run.exit_code, 0) << alone_run.err;
   expect_bad_input(run_cli(train + model + "-2 --preset huge"), "--preset");

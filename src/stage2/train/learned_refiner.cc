@@ -78,8 +78,12 @@ TrainSummary train(const TrainJob& job) {
 RefinerRegistry make_registry() {
   RefinerRegistry registry;
   registry.load = [](const std::string& path, const std::string& device) {
+    // An ensemble is named by its ensemble.json; RefinerModel reads the folder holding it.
+    const fs::path file(path);
+    const std::string model =
+        file.filename() == "ensemble.json" ? file.parent_path().string() : path;
     return std::unique_ptr<PoseRefiner>(
-        std::make_unique<LoadedRefiner>(RefinerModel::load(path, device)));
+        std::make_unique<LoadedRefiner>(RefinerModel::load(model, device)));
   };
   registry.train = &train;
   return registry;
