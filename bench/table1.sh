@@ -13,7 +13,8 @@
 #                        [--ensemble K] [--synth-frames N] [--epochs N]
 # (--epochs: of the second-stage-only rows, to fit them in less time; "both" keeps the preset's)
 # rows: stage 1 (10 m); stage 1 with the training data's mean speed; second stage only; + aug;
-#       ensemble; ensemble + aug; both stages (stage 1 at the mean speed + the refiner, aug).
+#       ensemble; ensemble + aug (each alone, and with stage 1's measured rotation and direction
+#       kept); both stages (stage 1 at the mean speed + the refiner, aug; both --refiner-use).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 MATCHLOC=${MATCHLOC:-$PWD/build/bin/matchloc}
@@ -83,13 +84,17 @@ evaluate stage1-10m --scale-source const --scale 10
 evaluate stage1-speed --speed "$speed"
 row_names=(stage1-10m stage1-speed)
 if [[ $rows == all ]]; then
+  # The network alone replaces the whole pose (the paper's rows); also with stage 1's measured
+  # rotation and direction kept (--refiner-use magnitude).
   for row in second-only second-aug second-ensemble second-ensemble-aug; do
-    evaluate "$row" --refiner "$work/models/$row"
-    row_names+=("$row")
+    evaluate "$row" --refiner "$work/models/$row" --refiner-use pose
+    evaluate "$row-magnitude" --refiner "$work/models/$row" --refiner-use magnitude
+    row_names+=("$row" "$row-magnitude")
   done
 fi
-evaluate both --refiner "$work/models/both"
-row_names+=(both)
+evaluate both-pose --refiner "$work/models/both" --refiner-use pose
+evaluate both --refiner "$work/models/both" --refiner-use magnitude
+row_names+=(both-pose both)
 
 python3 - "$work" "$speed" "${row_names[@]}" <<'PY'
 import json, os, sys
@@ -97,7 +102,10 @@ work, speed, rows = sys.argv[1], float(sys.argv[2]), sys.argv[3:]
 labels = {"stage1-10m": "stage 1, 10 m", "stage1-speed": f"stage 1, {speed:.2f} m/s x dt",
           "second-only": "second stage only", "second-aug": "+ augmentations",
           "second-ensemble": "ensemble", "second-ensemble-aug": "ensemble + augmentations",
-          "both": "both stages"}
+          "both-pose": "both stages (--refiner-use pose)",
+          "both": "both stages (--refiner-use magnitude)"}
+for row in ["second-only", "second-aug", "second-ensemble", "second-ensemble-aug"]:
+    labels[row + "-magnitude"] = labels[row] + ", stage 1's R and direction kept"
 def mean(row, prefix):
     n = r = t = 0.0
     base = os.path.join(work, "runs", row)
@@ -111,7 +119,7 @@ print("| row | KITTI 100-159 R_r (rad) | KITTI R_t (m) | synth 1000-1002 R_r (ra
 print("|---|---|---|---|---|---|")
 for row in rows:
     kr, kt, kn = mean(row, "kitti-"); sr, st, sn = mean(row, "synth-")
-    secs = os.path.join(work, "models", row + ".seconds")
+    secs = os.path.join(work, "models", row.replace("-magnitude", "").replace("-pose", "") + ".seconds")
     secs = open(secs).read().strip() if os.path.exists(secs) else "-"
     print(f"| {labels[row]} | {kr:.5f} | {kt:.3f} | {sr:.4f} | {st:.3f} | {secs} |")
 print(f"\n({kn} KITTI pairs, {sn} synthetic pairs)")
