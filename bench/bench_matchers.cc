@@ -10,7 +10,9 @@
 // kept while later pairs use it) + match + estimate; the tables give medians.
 //
 // Each pair's matches go to two estimators: the pipeline's estimate_two_view as configured, and
-// "plain", findEssentialMat + recoverPose alone as in the Python reference figures.
+// "plain", findEssentialMat + recoverPose alone as in the Python reference figures; each of them
+// once per robust method and limit on the estimator's matches asked for (--method ransac,prosac
+// --max-sample-matches 0,300: every combination, each a table of its own, on the same matches).
 //
 // Sets: kitti = KITTI 07 pairs i -> i+10 (1226x370), tum = TUM fr3 pairs of consecutive frames
 // ~1 s apart (640x480), and SuperGlue pair lists (--pairs FILE --images DIR).
@@ -26,6 +28,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -76,7 +79,7 @@ struct PairRecord {
 
 // How a pair's pose is estimated from its matches.
 struct Estimator {
-  std::string name;  // "pipeline" or "plain"
+  std::string name;  // "pipeline" or "plain", then the robust method and the limit, if any
   TwoViewOptions options;
 };
 
@@ -99,10 +102,12 @@ void score(const TwoViewResult& result, const PairPose& posed, const Pose& truth
 
 // Runs one matcher over a set's pairs in order, preparing each image once and dropping its
 // features after the last pair that uses it; each pair's matches go to every estimator (their
-// translation magnitude: the set's mean step). The records, one list per estimator.
+// translation magnitude: the set's mean step), shuffled first when shuffle_seed >= 0 (OpenCV's
+// RANSAC has a fixed seed, so the order of the matches is what varies its samples: runs with
+// several seeds show how far its result moves by chance). The records, one list per estimator.
 std::vector<std::vector<PairRecord>> run_pairs(const Matcher& matcher, const PairSet& set,
                                                const std::vector<Estimator>& estimators,
-                                               bool per_pair) {
+                                               bool per_pair, int shuffle_seed) {
   std::vector<std::size_t> last_use(set.images.size(), 0);
   for (std::size_t k = 0; k < set.pairs.size(); ++k)
     last_use[set.pairs[k].first] = last_use[set.pairs[k].second] = k;
@@ -138,6 +143,10 @@ std::vector<std::vector<PairRecord>> run_pairs(const Matcher& matcher, const Pai
     const bench::PairImage& first = set.images[pair.first];
     matches = bench::in_first_camera(std::move(matches), first, a.stored, set.images[pair.second],
                                      b.stored);
+    if (shuffle_seed >= 0) {
+      std::mt19937 rng(static_cast<unsigned>(shuffle_seed) * 100003u + static_cast<unsigned>(k));
+      std::shuffle(matches.begin(), matches.end(), rng);
+    }
     for (std::size_t e = 0; e < estimators.size(); ++e) {
       HeuristicOptions heuristics;
       heuristics.constant_m = set.mean_step_m();
@@ -275,17 +284,32 @@ std::string load_average() {
 
 // The pipeline's estimator as configured, and the Python reference's alone: findEssentialMat +
 // recoverPose on every match the matcher gives, a pose whenever E has an inlier (SuperGlue's
-// estimate_pose needs 5 matches), no polish, no stationary test.
-std::vector<Estimator> make_estimators(const std::string& which, const TwoViewOptions& pipeline) {
-  Estimator plain{"plain", pipeline};
-  plain.options.polish.enabled = false;
-  plain.options.min_confidence = 0;
-  plain.options.min_confident_matches = 5;
-  plain.options.min_inliers = 1;
-  plain.options.stationary.enabled = false;
-  if (which == "pipeline") return {{"pipeline", pipeline}};
-  if (which == "plain") return {plain};
-  return {{"pipeline", pipeline}, plain};
+// estimate_pose needs 5 matches), no polish, no stationary test. Each with every robust method
+// and every limit on the estimator's matches; the name says which.
+std::vector<Estimator> make_estimators(const std::string& which, const TwoViewOptions& pipeline,
+                                       const std::vector<std::string>& methods,
+                                       const std::vector<int>& sample_limits) {
+  std::vector<Estimator> estimators;
+  for (const std::string& method : methods) {
+    for (const int limit : sample_limits) {
+      TwoViewOptions options = pipeline;
+      options.ransac.method = parse_robust_method(method);
+      options.ransac.max_sample_matches = limit;
+      options.ransac.validate();
+      std::string suffix;
+      if (methods.size() > 1 || sample_limits.size() > 1) suffix = " " + method;
+      if (limit > 0) suffix += " on the best " + std::to_string(limit);
+      Estimator plain{"plain" + suffix, options};
+      plain.options.polish.enabled = false;
+      plain.options.min_confidence = 0;
+      plain.options.min_confident_matches = 5;
+      plain.options.min_inliers = 1;
+      plain.options.stationary.enabled = false;
+      if (which != "plain") estimators.push_back({"pipeline" + suffix, options});
+      if (which != "pipeline") estimators.push_back(plain);
+    }
+  }
+  return estimators;
 }
 
 struct Settings {
@@ -294,11 +318,13 @@ struct Settings {
   std::string pairs_file, images_dir;
   std::vector<std::string> matchers = matcher_names();
   std::vector<std::string> weights;  // name=path
-  std::string method = "ransac";
+  std::vector<std::string> methods = {"ransac"};
+  std::vector<int> sample_limits = {0};  // RansacOptions::max_sample_matches
   int threads = 2;
   int limit = 0;
   std::string estimator = "both";
   bool per_pair = false;
+  int shuffle_seed = -1;
   std::string json;
   MatcherOptions matcher;
   TwoViewOptions pose;
@@ -356,8 +382,8 @@ std::vector<std::string> with_sift_first(const std::vector<std::string>& names) 
 int run(Settings settings, bool set_given) {
   if (!settings.pairs_file.empty() && settings.images_dir.empty())
     throw InputError("--pairs", "needs --images, the folder the pair list's names are in");
-  settings.pose.ransac.method = parse_robust_method(settings.method);
-  const std::vector<Estimator> estimators = make_estimators(settings.estimator, settings.pose);
+  const std::vector<Estimator> estimators =
+      make_estimators(settings.estimator, settings.pose, settings.methods, settings.sample_limits);
   settings.matchers = with_sift_first(settings.matchers);
   const std::map<std::string, std::string> weights = weights_by_matcher(settings);
   configure_threads(settings.threads);
@@ -375,11 +401,13 @@ int run(Settings settings, bool set_given) {
 
   std::printf(
       "threads %d (cv::getNumThreads %d), freed memory kept for reuse: %s\n"
-      "pose: %s, threshold %.2f px, prob %.5f, max %d iterations; the pipeline estimator: "
+      "pose: %s (best-match limits %s), threshold %.2f px, prob %.5f, max %d iterations; the "
+      "pipeline estimator: "
       "polish %s, min %d confident matches (confidence >= %.2f), stationary test; plain: "
       "findEssentialMat + recoverPose alone\n",
       settings.threads, cv::getNumThreads(), reuse ? "yes" : "no",
-      to_string(settings.pose.ransac.method).c_str(), settings.pose.ransac.threshold_px,
+      nlohmann::json(settings.methods).dump().c_str(),
+      nlohmann::json(settings.sample_limits).dump().c_str(), settings.pose.ransac.threshold_px,
       settings.pose.ransac.prob, settings.pose.ransac.max_iterations,
       settings.pose.polish.enabled ? "on" : "off", settings.pose.min_confident_matches,
       settings.pose.min_confidence);
@@ -395,7 +423,8 @@ int run(Settings settings, bool set_given) {
       const auto start = Clock::now();
       std::vector<std::vector<PairRecord>> records;
       try {
-        records = run_pairs(*matchers[m], sets[s], estimators, settings.per_pair);
+        records =
+            run_pairs(*matchers[m], sets[s], estimators, settings.per_pair, settings.shuffle_seed);
       } catch (const InputError& e) {  // e.g. an image size the model does not take
         std::printf("bench_matchers: %s skipped on %s: %s\n", name.c_str(), sets[s].name.c_str(),
                     e.what());
@@ -416,8 +445,10 @@ int run(Settings settings, bool set_given) {
 
   if (!settings.json.empty()) {
     nlohmann::json out = {{"threads", settings.threads},
+                          {"shuffle_seed", settings.shuffle_seed},
                           {"pose",
-                           {{"method", to_string(settings.pose.ransac.method)},
+                           {{"methods", settings.methods},
+                            {"max_sample_matches", settings.sample_limits},
                             {"threshold_px", settings.pose.ransac.threshold_px},
                             {"prob", settings.pose.ransac.prob},
                             {"polish", settings.pose.polish.enabled}}},
@@ -463,9 +494,18 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   app.add_option("--device", settings.matcher.device, "learned matchers: cpu or cuda");
   app.add_option("--max-features", settings.matcher.max_features, "0: each matcher's default");
+  app.add_option("--ratio", settings.matcher.ratio,
+                 "sparse matchers: Lowe's ratio test limit (more matches, more of them wrong, "
+                 "as it rises)");
   CLI::Option* no_refine = app.add_flag(
       "--no-refine", "loftr-coarse: matches at the cell centres, without the sub-pixel tracking");
-  app.add_option("--method", settings.method, "ransac, magsac or gc-ransac");
+  app.add_option("--method", settings.methods,
+                 "robust methods to compare (ransac, magsac, gc-ransac, prosac), each an estimator")
+      ->delimiter(',');
+  app.add_option("--max-sample-matches", settings.sample_limits,
+                 "limits on the most confident matches the robust estimator gets (0: all), each "
+                 "an estimator with every method")
+      ->delimiter(',');
   app.add_option("--threshold", settings.pose.ransac.threshold_px, "RANSAC threshold, px");
   app.add_option("--prob", settings.pose.ransac.prob, "RANSAC confidence");
   app.add_option("--estimator", settings.estimator,
@@ -473,6 +513,8 @@ int main(int argc, char** argv) {
                  "recoverPose alone, as the Python reference) or both")
       ->check(CLI::IsMember({"pipeline", "plain", "both"}));
   app.add_flag("--per-pair", settings.per_pair, "print a line per pair");
+  app.add_option("--shuffle", settings.shuffle_seed,
+                 "shuffle each pair's matches with this seed before estimating (-1: as matched)");
   app.add_option("--json", settings.json, "write the summaries and every pair's numbers here");
   return bench::run_main("bench_matchers", app, argc, argv, [&] {
     settings.matcher.refine = no_refine->count() == 0;

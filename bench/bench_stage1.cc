@@ -177,7 +177,9 @@ int main(int argc, char** argv) {
   app.add_option("--pairs", settings.pairs, "pairs i -> i+10 to run, from i = 0")
       ->check(CLI::Range(1, 150));
   app.add_option("--matchers", matchers, "matchers to compare")->delimiter(',');
-  app.add_option("--method", method, "ransac, magsac or gc-ransac");
+  app.add_option("--method", method, "ransac, magsac, gc-ransac or prosac");
+  app.add_option("--max-sample-matches", settings.pose.ransac.max_sample_matches,
+                 "the robust estimator sees only this many of the most confident matches (0: all)");
   app.add_option("--threads", threads, "OpenCV and BLAS threads");
   app.add_option("--max-features", settings.matcher.max_features);
   app.add_option("--min-confidence", settings.pose.min_confidence);
@@ -197,10 +199,12 @@ int main(int argc, char** argv) {
       throw InputError(settings.data, "fewer frames than the pairs asked for");
     std::printf(
         "KITTI 07, %d pairs i -> i+%d, full resolution; cv::setNumThreads(%d) -> %d; "
-        "method %s, threshold %.2f px, polish %s, max_features %d, min_confidence %.2f\n",
+        "method %s (best %d matches, 0: all), threshold %.2f px, polish %s, max_features %d, "
+        "min_confidence %.2f\n",
         settings.pairs, kStep, threads, cv::getNumThreads(), method.c_str(),
-        settings.pose.ransac.threshold_px, settings.pose.polish.enabled ? "on" : "off",
-        settings.matcher.max_features, settings.pose.min_confidence);
+        settings.pose.ransac.max_sample_matches, settings.pose.ransac.threshold_px,
+        settings.pose.polish.enabled ? "on" : "off", settings.matcher.max_features,
+        settings.pose.min_confidence);
     std::printf("freed memory kept for reuse: %s\n", reuse ? "yes" : "no");
     std::printf("load average before: %s\n", load_average().c_str());
     const char* header = "%-6s %7s %8s %6s %8s %6s | %-23s | %-11s | %-11s | %6s %6s %6s %4s\n";

@@ -34,7 +34,15 @@ void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags) {
       .add_option("--max-features", request.matcher_options.max_features,
                   "Features per image (default: the matcher's own, sift 8000, orb 3000)")
       ->check(CLI::PositiveNumber);
-  command.add_option("--method", flags.method, "Robust estimator: ransac, magsac, gc-ransac")
+  command
+      .add_option("--method", flags.method,
+                  "Robust estimator: ransac, magsac, gc-ransac, prosac (samples the most "
+                  "confident matches first)")
+      ->capture_default_str();
+  command
+      .add_option("--max-sample-matches", two_view.ransac.max_sample_matches,
+                  "The robust estimator sees only this many of the most confident matches, then "
+                  "scores on all (0: all)")
       ->capture_default_str();
   command.add_option("--threshold", two_view.ransac.threshold_px, "RANSAC threshold in pixels")
       ->check(CLI::PositiveNumber)

@@ -99,7 +99,8 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
          {{"method", to_string(tv.ransac.method)},
           {"prob", tv.ransac.prob},
           {"threshold_px", tv.ransac.threshold_px},
-          {"max_iterations", tv.ransac.max_iterations}}},
+          {"max_iterations", tv.ransac.max_iterations},
+          {"max_sample_matches", tv.ransac.max_sample_matches}}},
         {"polish", {{"enabled", tv.polish.enabled}, {"widen_factor", tv.polish.widen_factor}}},
         {"stationary",
          {{"tolerance_px", tv.stationary.tolerance_px}, {"fraction", tv.stationary.fraction}}},
@@ -186,6 +187,7 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
   ransac.read("prob", tv.ransac.prob);
   ransac.read("threshold_px", tv.ransac.threshold_px);
   ransac.read("max_iterations", tv.ransac.max_iterations);
+  ransac.read("max_sample_matches", tv.ransac.max_sample_matches);
   ransac.finish();
   ObjectReader polish = two_view.child("polish");
   polish.read("enabled", tv.polish.enabled);

@@ -13,7 +13,8 @@ namespace matchloc {
 namespace {
 
 // In the order of the enums.
-constexpr const char* kMethodNames[] = {"ransac", "magsac", "gc-ransac"};
+constexpr const char* kMethodNames[] = {"ransac", "magsac", "gc-ransac", "prosac"};
+constexpr int kMethodCount = 4;
 constexpr const char* kModelNames[] = {"essential", "stationary"};
 constexpr const char* kFailureNames[] = {"none", "no_overlap", "degenerate"};
 
@@ -23,6 +24,8 @@ int opencv_method(RobustMethod method) {
       return cv::USAC_MAGSAC;
     case RobustMethod::gc_ransac:
       return cv::USAC_ACCURATE;
+    case RobustMethod::prosac:
+      return cv::USAC_PROSAC;
     case RobustMethod::ransac:
       break;
   }
@@ -55,26 +58,6 @@ void confident_points(const std::vector<Match>& matches, const Camera& camera, f
   cv::undistortPoints(std::vector<cv::Point2d>(b), b, K, dist, cv::noArray(), K);
 }
 
-// R and unit t from E and the points, with the inliers that pass the cheirality check, or
-// nothing when E could not be estimated.
-bool essential_pose(const std::vector<cv::Point2d>& a, const std::vector<cv::Point2d>& b,
-                    const Camera& camera, const RansacOptions& options, RelativePose& pose,
-                    std::vector<uchar>& inliers) {
-  if (a.size() < 5) return false;  // the five-point solver's minimum
-  const cv::Mat K = camera_matrix(camera);
-  cv::Mat mask;
-  const cv::Mat E = cv::findEssentialMat(a, b, K, opencv_method(options.method), options.prob,
-                                         options.threshold_px, options.max_iterations, mask);
-  // Several solutions come stacked when the sample is minimal; the first is the best.
-  if (E.rows < 3 || E.cols != 3) return false;
-  cv::Mat R, t;
-  cv::recoverPose(E.rowRange(0, 3), a, b, K, R, t, mask);
-  cv::cv2eigen(R, pose.R);
-  cv::cv2eigen(t, pose.t);
-  inliers.assign(mask.begin<uchar>(), mask.end<uchar>());
-  return pose.R.allFinite() && pose.t.allFinite();
-}
-
 // The correspondences in homogeneous normalised camera coordinates.
 Rays rays_of(const std::vector<cv::Point2d>& a, const std::vector<cv::Point2d>& b,
              const Camera& camera) {
@@ -87,6 +70,110 @@ Rays rays_of(const std::vector<cv::Point2d>& a, const std::vector<cv::Point2d>& 
     rays.b.col(static_cast<Eigen::Index>(i)) = column(b[i]);
   }
   return rays;
+}
+
+// The positions of the points that go to the robust estimator, in the order it gets them: all
+// of them as given, or, for PROSAC (which samples from the front) or a limit on their number,
+// ordered by confidence, best first (ties in the matcher's order), and the first
+// max_sample_matches of those.
+std::vector<int> sample_order(const std::vector<float>& confidence, const RansacOptions& options) {
+  std::vector<int> order(confidence.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  const std::size_t limit = options.max_sample_matches > 0
+                                ? static_cast<std::size_t>(options.max_sample_matches)
+                                : order.size();
+  if (options.method != RobustMethod::prosac && limit >= order.size()) return order;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int i, int j) { return confidence[i] > confidence[j]; });
+  if (limit < order.size()) order.resize(limit);
+  return order;
+}
+
+template <typename T>
+std::vector<T> pick(const std::vector<T>& values, const std::vector<int>& order) {
+  std::vector<T> picked;
+  picked.reserve(order.size());
+  for (int i : order) picked.push_back(values[static_cast<std::size_t>(i)]);
+  return picked;
+}
+
+// Whether the point that rays a and b see lies in front of both cameras, nearer than
+// kMaxDepth (in units of the baseline), under the pose: recoverPose's test with its default
+// distance, from the least-squares depths along the two rays (closed form, no SVD per point).
+constexpr double kMaxDepth = 50;
+bool in_front(const RelativePose& pose, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d u = pose.R * a;  // depth_a * u - depth_b * b = -t
+  const double uu = u.dot(u), uv = u.dot(b), vv = b.dot(b), ut = u.dot(pose.t), vt = b.dot(pose.t);
+  const double det = uu * vv - uv * uv;
+  if (!(det > 1e-12 * uu * vv)) return false;  // parallel rays: a point at infinity
+  const double depth_a = (uv * vt - vv * ut) / det;
+  const double depth_b = (uu * vt - uv * ut) / det;
+  return depth_a > 0 && depth_a < kMaxDepth && depth_b * b.z() > 0 && depth_b * b.z() < kMaxDepth;
+}
+
+// recoverPose over every correspondence in linear time: of E's four decompositions the one with
+// the most masked rays in front of both cameras; the mask keeps those rays.
+RelativePose cheiral_pose(const cv::Mat& E, const Rays& rays, cv::Mat& mask) {
+  cv::Mat R1, R2, t;
+  cv::decomposeEssentialMat(E, R1, R2, t);
+  std::vector<RelativePose> candidates(4);
+  for (int k = 0; k < 4; ++k) {
+    cv::cv2eigen(k < 2 ? R1 : R2, candidates[k].R);
+    cv::cv2eigen(t, candidates[k].t);
+    if (k % 2) candidates[k].t = -candidates[k].t;
+  }
+  std::vector<std::vector<uchar>> good(4, std::vector<uchar>(mask.total(), 0));
+  std::size_t best = 0;
+  std::vector<int> count(4, 0);
+  for (std::size_t k = 0; k < 4; ++k) {
+    for (int i = 0; i < static_cast<int>(mask.total()); ++i)
+      if (mask.at<uchar>(i) && in_front(candidates[k], rays.a.col(i), rays.b.col(i))) {
+        good[k][static_cast<std::size_t>(i)] = 1;
+        ++count[k];
+      }
+    if (count[k] > count[best]) best = k;
+  }
+  for (int i = 0; i < static_cast<int>(mask.total()); ++i)
+    mask.at<uchar>(i) = good[best][static_cast<std::size_t>(i)];
+  return candidates[best];
+}
+
+// R and unit t from E and the points, with the inliers among all the points that pass the
+// cheirality check, or nothing when E could not be estimated. E comes from the points that
+// sample_order picks; when they are fewer than all, every point within the threshold of E
+// (Sampson distance, as OpenCV's RANSAC scores) is an inlier and the pose is chosen by
+// cheiral_pose, so that nothing costs more than linear time in the matches beyond the sample.
+bool essential_pose(const std::vector<cv::Point2d>& a, const std::vector<cv::Point2d>& b,
+                    const std::vector<float>& confidence, const Rays& rays, const Camera& camera,
+                    const RansacOptions& options, RelativePose& pose, std::vector<uchar>& inliers) {
+  const std::vector<int> order = sample_order(confidence, options);
+  if (order.size() < 5) return false;  // the five-point solver's minimum
+  const cv::Mat K = camera_matrix(camera);
+  cv::Mat sample_mask;
+  const cv::Mat E =
+      cv::findEssentialMat(pick(a, order), pick(b, order), K, opencv_method(options.method),
+                           options.prob, options.threshold_px, options.max_iterations, sample_mask);
+  // Several solutions come stacked when the sample is minimal; the first is the best.
+  if (E.rows < 3 || E.cols != 3) return false;
+  cv::Mat mask(static_cast<int>(a.size()), 1, CV_8U, cv::Scalar(0));
+  if (order.size() == a.size()) {
+    for (std::size_t k = 0; k < order.size(); ++k)
+      mask.at<uchar>(order[k]) = sample_mask.at<uchar>(static_cast<int>(k));
+    cv::Mat R, t;
+    cv::recoverPose(E.rowRange(0, 3), a, b, K, R, t, mask);
+    cv::cv2eigen(R, pose.R);
+    cv::cv2eigen(t, pose.t);
+  } else {
+    Eigen::Matrix3d E_rays;  // findEssentialMat's E is that of the normalised rays
+    cv::cv2eigen(E.rowRange(0, 3), E_rays);
+    const Eigen::ArrayXd distances = sampson_distances(E_rays, rays);
+    const double threshold = options.threshold_px / camera.fx;
+    for (Eigen::Index i = 0; i < distances.size(); ++i)
+      mask.at<uchar>(static_cast<int>(i)) = std::abs(distances[i]) < threshold;
+    pose = cheiral_pose(E.rowRange(0, 3), rays, mask);
+  }
+  inliers.assign(mask.begin<uchar>(), mask.end<uchar>());
+  return pose.R.allFinite() && pose.t.allFinite();
 }
 
 template <typename Keep>
@@ -132,11 +219,11 @@ MeasuredGeometry essential_geometry(const RelativePose& pose, const Rays& all,
 }  // namespace
 
 RobustMethod parse_robust_method(const std::string& name) {
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < kMethodCount; ++i) {
     if (name == kMethodNames[i]) return static_cast<RobustMethod>(i);
   }
-  throw InputError("--method",
-                   "unknown robust method '" + name + "' (known: ransac, magsac, gc-ransac)");
+  throw InputError("--method", "unknown robust method '" + name +
+                                   "' (known: ransac, magsac, gc-ransac, prosac)");
 }
 
 std::string to_string(RobustMethod method) { return kMethodNames[static_cast<int>(method)]; }
@@ -151,6 +238,9 @@ void RansacOptions::validate() const {
   if (!(threshold_px > 0)) throw InputError("--threshold", "the RANSAC threshold must be positive");
   if (max_iterations < 1)
     throw InputError("--max-iterations", "the RANSAC iteration limit must be positive");
+  if (max_sample_matches != 0 && max_sample_matches < 5)
+    throw InputError("--max-sample-matches",
+                     "the robust estimator needs at least 5 matches (0: all of them)");
 }
 
 void PolishOptions::validate() const {
@@ -206,9 +296,11 @@ TwoViewResult estimate_two_view(const std::vector<Match>& matches, const Camera&
     return result;
   }
 
+  std::vector<float> confidence;
+  for (int i : index) confidence.push_back(matches[static_cast<std::size_t>(i)].confidence);
   RelativePose pose;
   std::vector<uchar> inliers;
-  if (essential_pose(a, b, camera, options.ransac, pose, inliers)) {
+  if (essential_pose(a, b, confidence, rays, camera, options.ransac, pose, inliers)) {
     result.estimator_inliers = static_cast<int>(inliers.size()) -
                                static_cast<int>(std::count(inliers.begin(), inliers.end(), 0));
   }

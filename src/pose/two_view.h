@@ -15,9 +15,11 @@
 namespace matchloc {
 
 // ransac: OpenCV's RANSAC (the paper's choice); magsac: USAC_MAGSAC (MAGSAC++); gc-ransac:
-// USAC_ACCURATE (GC-RANSAC local optimisation).
-enum class RobustMethod { ransac, magsac, gc_ransac };
-// "ransac", "magsac", "gc-ransac"; throws InputError listing them for any other name.
+// USAC_ACCURATE (GC-RANSAC local optimisation); prosac: USAC_PROSAC, which draws its samples
+// from the most confident matches first (PROSAC, the matches ordered by confidence, best
+// first), scores by MSAC and stops early after an inner local optimisation.
+enum class RobustMethod { ransac, magsac, gc_ransac, prosac };
+// "ransac", "magsac", "gc-ransac", "prosac"; throws InputError listing them for any other name.
 RobustMethod parse_robust_method(const std::string& name);
 std::string to_string(RobustMethod method);
 
@@ -26,6 +28,10 @@ struct RansacOptions {
   double prob = 0.99999;  // the paper's values
   double threshold_px = 0.9;
   int max_iterations = 1000;  // OpenCV's default
+  // At most this many of the confident matches, the most confident ones, go to the robust
+  // estimator (0: all); its E is then scored, recovered and polished on all of them. The
+  // estimator's cost grows with the matches it scores, its accuracy hardly beyond a few hundred.
+  int max_sample_matches = 0;
   // Throws InputError naming the option that is out of range.
   void validate() const;
 };

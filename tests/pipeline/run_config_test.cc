@@ -46,8 +46,9 @@ TEST(RunConfig, RoundTripsEveryOption) {
   request.read.phase = 1;
   request.matcher = "orb";
   request.matcher_options.max_features = 1234;
-  request.odometry.two_view.ransac.method = RobustMethod::magsac;
+  request.odometry.two_view.ransac.method = RobustMethod::prosac;
   request.odometry.two_view.ransac.threshold_px = 1.25;
+  request.odometry.two_view.ransac.max_sample_matches = 250;
   request.odometry.two_view.polish.enabled = false;
   request.odometry.two_view.min_confident_matches = 17;
   request.odometry.heuristics.scale_source = ScaleSource::speed;
@@ -67,7 +68,8 @@ TEST(RunConfig, RoundTripsEveryOption) {
   EXPECT_EQ(back.matcher, "orb");
   EXPECT_EQ(back.read.frames.first, 3u);
   EXPECT_EQ(back.odometry.heuristics.scale_source, ScaleSource::speed);
-  EXPECT_EQ(back.odometry.two_view.ransac.method, RobustMethod::magsac);
+  EXPECT_EQ(back.odometry.two_view.ransac.method, RobustMethod::prosac);
+  EXPECT_EQ(back.odometry.two_view.ransac.max_sample_matches, 250);
   ASSERT_TRUE(back.odometry.mask.crop);
   EXPECT_EQ(back.odometry.mask.crop->height, 40);
 }

@@ -27,6 +27,10 @@ struct SceneSpec {
 // and points 5-60 m in front of both cameras, projected with the camera's distortion.
 SyntheticPair make_pair(const Camera& camera, const SceneSpec& spec, std::mt19937& rng);
 
+// What counts as a recovered pose: its rotation and direction within these of the truth.
+constexpr double kMaxRotationError = 0.01;            // rad
+constexpr double kMaxDirectionError = 2 * kPi / 180;  // 2 degrees
+
 // Angle between two rotations and between two directions, in radians.
 double rotation_error(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);
 double direction_error(const Eigen::Vector3d& a, const Eigen::Vector3d& b);

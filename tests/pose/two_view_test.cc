@@ -15,13 +15,11 @@ namespace {
 
 using testing::direction_error;
 using testing::kitti_camera;
+using testing::kMaxDirectionError;  // beyond these, an estimate of one pair has failed
+using testing::kMaxRotationError;
 using testing::make_pair;
 using testing::rotation_error;
 using testing::SceneSpec;
-
-// What counts as a failed estimate of one pair.
-constexpr double kMaxRotationError = 0.01;            // rad
-constexpr double kMaxDirectionError = 2 * kPi / 180;  // 2 degrees
 
 struct Case {
   double noise_px, outlier_ratio;
@@ -230,19 +228,20 @@ TEST(TwoView, RejectsOptionsOutOfRange) {
 }
 
 TEST(TwoView, RobustMethodsByName) {
-  for (const std::string name : {"ransac", "magsac", "gc-ransac"})
+  for (const std::string name : {"ransac", "magsac", "gc-ransac", "prosac"})
     EXPECT_EQ(to_string(parse_robust_method(name)), name);
   try {
     parse_robust_method("lmeds");
     FAIL() << "no InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("lmeds"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("ransac, magsac, gc-ransac"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("ransac, magsac, gc-ransac, prosac"), std::string::npos);
   }
 }
 
 TEST(TwoView, UsacMethodsRecoverTheMotion) {
-  for (const RobustMethod method : {RobustMethod::magsac, RobustMethod::gc_ransac}) {
+  for (const RobustMethod method :
+       {RobustMethod::magsac, RobustMethod::gc_ransac, RobustMethod::prosac}) {
     std::mt19937 rng(5);
     const auto pair = make_pair(kitti_camera(), SceneSpec{150, 0.5, 0.3}, rng);
     TwoViewOptions options;
