@@ -14,7 +14,7 @@ target_include_directories(matchloc_test_support INTERFACE ${CMAKE_CURRENT_SOURC
 target_compile_definitions(matchloc_test_support INTERFACE
   MATCHLOC_SHARED_DIR="${MATCHLOC_SHARED_DIR}")
 
-set(layers core io synth matching matchers pose depth eval stage2 pipeline cli tools)
+set(layers core io synth matching matchers pose ba depth eval stage2 pipeline cli tools)
 if(MATCHLOC_WITH_TORCH)
   list(APPEND layers deep)
 endif()

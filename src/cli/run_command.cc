@@ -52,8 +52,10 @@ void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags) {
       ->capture_default_str();
   command
       .add_option("--scale-source", flags.scale_source,
-                  "Translation magnitude: const (--scale per pair) or speed (--speed * dt)")
-      ->check(CLI::IsMember({"const", "speed"}))
+                  "Translation magnitude: const (--scale per pair), speed (--speed * dt), ground "
+                  "(the road under --camera-height, else const) or auto (ground, else the scale "
+                  "carried over from the previous pair, else speed where given, else const)")
+      ->check(CLI::IsMember({"const", "speed", "ground", "auto"}))
       ->capture_default_str();
   command.add_option("--scale", heuristics.constant_m, "Translation per pair in metres")
       ->check(CLI::PositiveNumber)
@@ -61,6 +63,10 @@ void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags) {
   command
       .add_option("--speed", heuristics.speed_mps,
                   "Speed in m/s: translation = speed * dt (implies --scale-source speed)")
+      ->check(CLI::PositiveNumber);
+  command
+      .add_option("--camera-height", flags.camera_height,
+                  "The camera's height above the road in metres (over camera.json's mount)")
       ->check(CLI::PositiveNumber);
   command
       .add_option("--min-confident", two_view.min_confident_matches,
@@ -103,6 +109,11 @@ void parse_run_flags(const CLI::App& command, const RunFlags& flags, RunRequest&
   HeuristicOptions& heuristics = request.odometry.heuristics;
   if (given("--speed")) heuristics.scale_source = ScaleSource::speed;
   if (given("--scale-source")) heuristics.scale_source = parse_scale_source(flags.scale_source);
+  if (given("--camera-height")) {
+    CameraMount mount = request.odometry.mount.value_or(CameraMount{});
+    mount.height_m = flags.camera_height;
+    request.odometry.mount = mount;
+  }
   if (given("--no-overlap-axis"))
     heuristics.no_overlap.axis = Eigen::Vector3d::Unit(flags.no_overlap_axis[0] - 'x');
   if (!flags.crop.empty()) {

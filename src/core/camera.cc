@@ -24,12 +24,21 @@ void Camera::validate(const std::string& source) const {
     if (!std::isfinite(v)) throw InputError(source, "camera intrinsics contain NaN or infinity");
   }
   for (double d : dist) {
-    if (!std::isfinite(d)) throw InputError(source, "distortion coefficients contain NaN or infinity");
+    if (!std::isfinite(d))
+      throw InputError(source, "distortion coefficients contain NaN or infinity");
   }
   if (fx <= 0 || fy <= 0) throw InputError(source, "focal length must be positive");
   if (width > 0 && height > 0 && (cx < 0 || cx > width || cy < 0 || cy > height)) {
     throw InputError(source, "principal point lies outside the image");
   }
+  if (mount) mount->validate(source);
+}
+
+void CameraMount::validate(const std::string& source) const {
+  if (!(height_m > 0 && std::isfinite(height_m)))
+    throw InputError(source, "the camera's mount height must be a positive number of metres");
+  if (!down.allFinite() || !(down.norm() > 0))
+    throw InputError(source, "the mount's down vector must be finite and non-zero");
 }
 
 }  // namespace matchloc

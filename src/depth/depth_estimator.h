@@ -11,6 +11,7 @@
 #include "core/camera.h"
 #include "depth/densify.h"
 #include "matching/matcher.h"
+#include "pose/triangulation.h"
 #include "pose/two_view.h"
 
 namespace matchloc {
@@ -36,9 +37,10 @@ class DepthEstimator {
   virtual cv::Mat estimate(const DepthContext& context) const = 0;
 };
 
-struct TriangulationOptions {
-  double max_reprojection_px = 2.0;  // in both images
-  double min_parallax_deg = 0.5;     // the rays' angle; smaller: the depth is mostly noise
+// The "triangulated" source: which inliers count (pose/triangulation.h) and how their depths
+// are spread over the image.
+struct TriangulatedDepthOptions {
+  TriangulationOptions points;
   DensifyOptions densify;
   void validate() const;
 };
@@ -50,10 +52,7 @@ struct TriangulatedPoint {
   double depth = 0;
 };
 
-// The stage-1 inliers triangulated (linear, in undistorted normalised coordinates) with the
-// measured R and unit direction, kept when in front of both cameras, reprojecting within
-// max_reprojection_px in both images and seen with at least min_parallax_deg of parallax.
-// Empty for a stationary geometry (no baseline).
+// The stage-1 inliers that pose/triangulation.h keeps, as pixels and depths of one side.
 std::vector<TriangulatedPoint> triangulate_inliers(const std::vector<Match>& matches,
                                                    const MeasuredGeometry& geometry,
                                                    const Camera& camera, PairSide side,
@@ -67,7 +66,7 @@ std::vector<TriangulatedPoint> triangulate_inliers(const std::vector<Match>& mat
 // model's unknown shift too); with random weights, as here, meaningless.
 // Throws InputError listing the known names for any other name.
 std::unique_ptr<DepthEstimator> make_depth_estimator(const std::string& name,
-                                                     const TriangulationOptions& options = {});
+                                                     const TriangulatedDepthOptions& options = {});
 std::vector<std::string> depth_estimator_names();
 
 // Scales the positive values of a depth map so that their median is 1 (nothing when none is).

@@ -1,4 +1,5 @@
 // camera.json and the challenge's intrinsic_parameters.json.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -7,6 +8,7 @@
 
 #include "core/error.h"
 #include "io/sequence.h"
+#include "io/text.h"
 
 namespace matchloc::io {
 namespace {
@@ -40,6 +42,23 @@ int optional_size(const nlohmann::json& json, const std::string& path, const cha
   return static_cast<int>(value);
 }
 
+// "mount": {"height_m": 1.65, "down": [0, 1, 0]}; down defaults to +y.
+CameraMount read_mount(const nlohmann::json& json, const std::string& path) {
+  if (!json.is_object()) throw InputError(path, "'mount' must be an object with height_m");
+  CameraMount mount;
+  const std::optional<double> height = number_at(json, path, {"height_m"});
+  if (!height) throw InputError(path, "'mount' needs 'height_m' (metres above the road)");
+  mount.height_m = *height;
+  if (const auto it = json.find("down"); it != json.end()) {
+    if (!it->is_array() || it->size() != 3 ||
+        !std::all_of(it->begin(), it->end(), [](const auto& v) { return v.is_number(); }))
+      throw InputError(path, "'mount.down' must be an array of three numbers");
+    mount.down =
+        Eigen::Vector3d((*it)[0].get<double>(), (*it)[1].get<double>(), (*it)[2].get<double>());
+  }
+  return mount;
+}
+
 constexpr std::array<const char*, 5> kDistortionKeys = {"k1", "k2", "p1", "p2", "k3"};
 
 }  // namespace
@@ -65,6 +84,7 @@ Camera read_camera_json(const std::string& path) {
   }
   camera.width = optional_size(json, path, "width");
   camera.height = optional_size(json, path, "height");
+  if (const auto it = json.find("mount"); it != json.end()) camera.mount = read_mount(*it, path);
   camera.validate(path);
   return camera;
 }
@@ -78,9 +98,39 @@ void write_camera_json(const std::string& path, const Camera& camera) {
     json["width"] = camera.width;
     json["height"] = camera.height;
   }
+  if (camera.mount) {
+    const Eigen::Vector3d& d = camera.mount->down;
+    json["mount"] = {{"height_m", camera.mount->height_m}, {"down", {d.x(), d.y(), d.z()}}};
+  }
   std::ofstream out(path);
   out << json.dump(2) << '\n';
   if (!out) throw InputError(path, "cannot write camera file");
+}
+
+Camera parse_camera_flag(const std::string& text) {
+  const std::vector<std::string_view> fields = split(text, ',');
+  if (fields.size() != 4 && fields.size() != 9) {
+    throw InputError("--camera", "'" + text +
+                                     "' must be fx,fy,cx,cy or fx,fy,cx,cy,k1,k2,p1,p2,k3 (" +
+                                     std::to_string(fields.size()) + " values given)");
+  }
+  std::vector<double> values;
+  for (const std::string_view field : fields) values.push_back(parse_number(field, "--camera", ""));
+  Camera camera;
+  camera.fx = values[0];
+  camera.fy = values[1];
+  camera.cx = values[2];
+  camera.cy = values[3];
+  for (std::size_t i = 4; i < values.size(); ++i) camera.dist[i - 4] = values[i];
+  camera.validate("--camera");
+  return camera;
+}
+
+std::string to_string(const Camera& camera) {
+  std::string text = format_number(camera.fx) + "," + format_number(camera.fy) + "," +
+                     format_number(camera.cx) + "," + format_number(camera.cy);
+  for (const double d : camera.dist) text += "," + format_number(d);
+  return text;
 }
 
 std::string find_camera_file(const std::string& dir) {

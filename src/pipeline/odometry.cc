@@ -101,6 +101,8 @@ std::optional<DecodedFrame> decode_next(const io::Sequence& sequence, std::size_
 void OdometryOptions::validate() const {
   two_view.validate();
   heuristics.validate();
+  scale.validate();
+  if (mount) mount->validate("--camera-height");
   if (!(gap_threshold_s > 0)) throw InputError("--gap", "the gap threshold must be positive");
   if (window_frames < 2) throw InputError("--window", "the window holds at least 2 frames");
 }
@@ -114,8 +116,23 @@ OdometryResult run_odometry(const io::Sequence& sequence, const Matcher& matcher
                                           std::to_string(sequence.frames.size()));
   }
   const HeuristicStage heuristics(options.heuristics);
-
   OdometryResult result;
+  const ScaleSource source = options.heuristics.scale_source;
+  const bool scaled = source == ScaleSource::ground || source == ScaleSource::automatic;
+  const std::optional<CameraMount> mount = options.mount ? options.mount : sequence.camera.mount;
+  std::optional<ScaleStage> scale;
+  if (scaled && mount) {
+    scale.emplace(source, *mount, options.scale);
+  } else if (source == ScaleSource::ground) {
+    throw InputError(sequence.source,
+                     "the ground scale source needs the camera's height: give --camera-height or "
+                     "a \"mount\" in camera.json");
+  } else if (scaled) {
+    result.warnings.push_back(sequence.source +
+                              ": no camera height known (--camera-height), so the automatic "
+                              "scale falls back to the speed or the constant");
+  }
+
   result.trajectory.id = sequence.id;
   std::size_t next = 0;
   std::optional<DecodedFrame> first = decode_next(sequence, next, {}, result);
@@ -130,7 +147,9 @@ OdometryResult run_odometry(const io::Sequence& sequence, const Matcher& matcher
   }
   const cv::Mat mask = build_mask(sequence, size, options.mask, result.static_fraction);
 
-  FrameWindow window(options.window_frames);
+  const bool solved_window = scale && source == ScaleSource::automatic;
+  FrameWindow window(solved_window ? std::max(options.window_frames, options.scale.window_frames)
+                                   : options.window_frames);
   const auto frame_of = [&](DecodedFrame&& decoded, std::shared_ptr<const FrameFeatures> f) {
     return WindowFrame{decoded.index, sequence.frames[decoded.index].timestamp,
                        std::move(decoded.gray), std::move(f)};
@@ -165,6 +184,7 @@ OdometryResult run_odometry(const io::Sequence& sequence, const Matcher& matcher
     if (done) result.pairs.push_back(std::move(*done));
     start = Clock::now();
     heuristics.process(window, sequence.camera);
+    if (scale) scale->process(window, sequence.camera);
     for (const PairStage* stage : stages) stage->process(window, sequence.camera);
     window.pairs().back().report.timings.stages_ms = ms_since(start);
 
@@ -172,6 +192,8 @@ OdometryResult run_odometry(const io::Sequence& sequence, const Matcher& matcher
     if (options.on_progress) options.on_progress(window.frames().back().index, total_pairs);
   }
   for (PairReport& report : window.drain()) result.pairs.push_back(std::move(report));
+  if (solved_window && options.scale.whole_sequence && stages.empty())
+    solve_sequence_scales(result.pairs, options.scale);
   if (result.pairs.empty())
     throw InputError(sequence.source, "fewer than two frames could be decoded");
 

@@ -11,6 +11,7 @@
 #include "core/trajectory.h"
 #include "io/sequence.h"
 #include "matching/matcher.h"
+#include "pipeline/scale_stage.h"
 #include "pipeline/window.h"
 
 namespace matchloc {
@@ -26,9 +27,15 @@ struct MaskOptions {
 struct OdometryOptions {
   TwoViewOptions two_view;
   HeuristicOptions heuristics;
+  ScaleOptions scale;  // with heuristics.scale_source ground or automatic
+  // The camera's mount, over the sequence camera's own (camera.json "mount"); the ground scale
+  // source needs one of them.
+  std::optional<CameraMount> mount;
   MaskOptions mask;
-  double gap_threshold_s = 5.0;   // a pair longer than this is flagged as a gap
-  std::size_t window_frames = 2;  // frames the stages see (2: the newest pair only)
+  double gap_threshold_s = 5.0;  // a pair longer than this is flagged as a gap
+  // Frames the stages see (2: the newest pair only); at least scale.window_frames with the
+  // automatic scale source, which solves the lengths over its window.
+  std::size_t window_frames = 2;
   // Called after each pair with (pairs done, pairs total).
   std::function<void(std::size_t, std::size_t)> on_progress;
   // Throws InputError naming the option that is out of range.
@@ -46,9 +53,12 @@ struct OdometryResult {
 // Stage 1 over a sequence with a matcher built once by the caller (weights are loaded once per
 // process, not per sequence): each new frame is decoded and prepared once, matched against the
 // previous one, measured (pose/two_view.h), then given its pose by the heuristics and by the
-// `stages`, in their order, over a window of options.window_frames frames.
-// Throws InputError when the sequence has fewer than two frames, the mask file is unusable or
-// no two frames can be decoded; a single unreadable frame is skipped with a warning.
+// scale stage where the scale source asks for it, and by the `stages`, in their order, over a
+// window of options.window_frames frames. With the automatic scale source and no `stages`, the
+// lengths are solved once more over the whole sequence at its end (ScaleOptions::whole_sequence).
+// Throws InputError when the sequence has fewer than two frames, the mask file is unusable, the
+// ground scale source has no camera mount, or no two frames can be decoded; a single unreadable
+// frame is skipped with a warning.
 OdometryResult run_odometry(const io::Sequence& sequence, const Matcher& matcher,
                             const OdometryOptions& options,
                             const std::vector<const PairStage*>& stages = {});

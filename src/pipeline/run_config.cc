@@ -1,5 +1,6 @@
 #include "pipeline/run_config.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -13,6 +14,10 @@ namespace {
 using nlohmann::json;
 
 json vector_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+json triangulation_json(const TriangulationOptions& t) {
+  return {{"max_reprojection_px", t.max_reprojection_px}, {"min_parallax_deg", t.min_parallax_deg}};
+}
 
 // Reads one JSON object, key by key, into existing values (which keep their defaults where a
 // key is absent), naming the file and the key's path in every error.
@@ -73,6 +78,7 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
   const OdometryOptions& o = request.odometry;
   const TwoViewOptions& tv = o.two_view;
   const HeuristicOptions& h = o.heuristics;
+  const ScaleOptions& sc = o.scale;
   json crop = nullptr;
   if (o.mask.crop) crop = {o.mask.crop->x, o.mask.crop->y, o.mask.crop->width, o.mask.crop->height};
   return {
@@ -115,6 +121,32 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
          {{"axis", vector_json(h.no_overlap.axis)},
           {"angle", h.no_overlap.angle},
           {"heading", vector_json(h.no_overlap.heading)}}}}},
+      {"scale",
+       {{"ground",
+         {{"min_depression_deg", sc.ground.min_depression_deg},
+          {"fit_normal", sc.ground.fit_normal},
+          {"max_normal_deviation_deg", sc.ground.max_normal_deviation_deg},
+          {"inlier_tolerance", sc.ground.inlier_tolerance},
+          {"min_inliers", sc.ground.min_inliers},
+          {"max_below_fraction", sc.ground.max_below_fraction},
+          {"max_standard_error", sc.ground.max_standard_error},
+          {"iterations", sc.ground.iterations},
+          {"triangulation", triangulation_json(sc.ground.triangulation)}}},
+        {"carried",
+         {{"min_points", sc.carried.min_points},
+          {"max_standard_error", sc.carried.max_standard_error},
+          {"triangulation", triangulation_json(sc.carried.triangulation)}}},
+        {"chain", {{"cauchy_sigmas", sc.chain.cauchy_sigmas}, {"iterations", sc.chain.iterations}}},
+        {"ground_sigma", sc.ground_sigma},
+        {"carried_sigma", sc.carried_sigma},
+        {"weak_ratio_sigma", sc.weak_ratio_sigma},
+        {"assumed_sigma", sc.assumed_sigma},
+        {"whole_sequence", sc.whole_sequence},
+        {"prior_sigma", sc.prior_sigma},
+        {"window_frames", sc.window_frames}}},
+      {"mount", o.mount
+                    ? json{{"height_m", o.mount->height_m}, {"down", vector_json(o.mount->down)}}
+                    : json(nullptr)},
       {"mask",
        {{"detect_static_regions", o.mask.detect_static_regions},
         {"mask_path", o.mask.mask_path},
@@ -214,6 +246,53 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
   no_overlap.read("heading", h.no_overlap.heading);
   no_overlap.finish();
   heuristics.finish();
+
+  ScaleOptions& sc = o.scale;
+  ObjectReader scale = top.child("scale");
+  const auto read_triangulation = [](ObjectReader&& reader, TriangulationOptions& t) {
+    reader.read("max_reprojection_px", t.max_reprojection_px);
+    reader.read("min_parallax_deg", t.min_parallax_deg);
+    reader.finish();
+  };
+  ObjectReader ground = scale.child("ground");
+  ground.read("min_depression_deg", sc.ground.min_depression_deg);
+  ground.read("fit_normal", sc.ground.fit_normal);
+  ground.read("max_normal_deviation_deg", sc.ground.max_normal_deviation_deg);
+  ground.read("inlier_tolerance", sc.ground.inlier_tolerance);
+  ground.read("min_inliers", sc.ground.min_inliers);
+  ground.read("max_below_fraction", sc.ground.max_below_fraction);
+  ground.read("max_standard_error", sc.ground.max_standard_error);
+  ground.read("iterations", sc.ground.iterations);
+  read_triangulation(ground.child("triangulation"), sc.ground.triangulation);
+  ground.finish();
+  ObjectReader carried = scale.child("carried");
+  carried.read("min_points", sc.carried.min_points);
+  carried.read("max_standard_error", sc.carried.max_standard_error);
+  read_triangulation(carried.child("triangulation"), sc.carried.triangulation);
+  carried.finish();
+  ObjectReader chain = scale.child("chain");
+  chain.read("cauchy_sigmas", sc.chain.cauchy_sigmas);
+  chain.read("iterations", sc.chain.iterations);
+  chain.finish();
+  scale.read("ground_sigma", sc.ground_sigma);
+  scale.read("carried_sigma", sc.carried_sigma);
+  scale.read("weak_ratio_sigma", sc.weak_ratio_sigma);
+  scale.read("assumed_sigma", sc.assumed_sigma);
+  scale.read("whole_sequence", sc.whole_sequence);
+  scale.read("prior_sigma", sc.prior_sigma);
+  scale.read("window_frames", sc.window_frames);
+  scale.finish();
+  if (root.contains("mount") && !root.at("mount").is_null()) {
+    ObjectReader mount = top.child("mount");
+    CameraMount m;
+    m.height_m = 0;
+    mount.read("height_m", m.height_m);
+    mount.read("down", m.down);
+    mount.finish();
+    o.mount = m;
+  } else {
+    top.child("mount");
+  }
 
   ObjectReader mask = top.child("mask");
   std::vector<int> crop;

@@ -56,13 +56,31 @@ json pair_json(const io::Sequence& sequence, const PairReport& pair) {
                 {"inliers", g.inliers.size()},
                 {"cost", g.cost}};
   }
+  json scale = json::object();
+  if (pair.ground) {
+    const GroundPlaneFit& g = *pair.ground;
+    scale["ground"] = {{"confident", g.confident},
+                       {"scale_m", g.scale},
+                       {"candidates", g.candidates},
+                       {"inliers", g.inliers},
+                       {"standard_error", g.standard_error},
+                       {"normal", {g.normal.x(), g.normal.y(), g.normal.z()}}};
+  }
+  if (pair.carried) {
+    const CarriedScale& c = *pair.carried;
+    scale["carried"] = {{"confident", c.confident},
+                        {"ratio", c.ratio},
+                        {"points", c.points},
+                        {"standard_error", c.standard_error}};
+  }
   const Pose& pose = pair.pose.pose;
   return {{"from", sequence.frames[pair.from].name},
           {"to", sequence.frames[pair.to].name},
           {"dt_s", pair.dt},
           {"gap", pair.gap},
           {"path", to_string(pair.pose.path)},
-          {"scale_source", to_string(pair.pose.scale_source)},
+          {"scale_source", to_string(pair.pose.scale_origin)},
+          {"scale_evidence", scale},
           {"amended_by", pair.amended_by},
           {"matches", measured.matches},
           {"confident_matches", measured.confident},

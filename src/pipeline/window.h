@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "ba/carried_scale.h"
+#include "ba/ground_plane.h"
 #include "core/camera.h"
 #include "matching/matcher.h"
 #include "pose/heuristics.h"
@@ -40,6 +42,9 @@ struct PairReport {
   TwoViewResult two_view;
   PairPose pose;                        // camera_to_from_camera_from, as the stages left it
   std::vector<std::string> amended_by;  // the stages after the heuristics that changed it
+  // The scale stage's evidence, where it looked (pipeline/scale_stage.h).
+  std::optional<GroundPlaneFit> ground;
+  std::optional<CarriedScale> carried;
   PairTimings timings;
 };
 

@@ -10,12 +10,22 @@
 
 namespace matchloc {
 
-// Where a pair's translation magnitude comes from: a constant per pair (the paper's 10 m), or a
-// known speed times the pair's time interval.
-enum class ScaleSource { constant, speed };
-// "const", "speed"; throws InputError listing them for any other name.
+// Where a run takes its pairs' translation magnitudes from: a constant per pair (the paper's
+// 10 m); a known speed times the pair's time interval; the ground plane under a camera of known
+// height where it is seen confidently, else the constant; or automatic: the ground plane where
+// confident, else the scale carried over from the pair before, else the speed where one is
+// given, else the constant. The heuristics apply the fallback; the scale stage (pipeline/
+// scale_stage.h) the ground plane and the carried scale.
+enum class ScaleSource { constant, speed, ground, automatic };
+// "const", "speed", "ground", "auto"; throws InputError listing them for any other name.
 ScaleSource parse_scale_source(const std::string& name);
 std::string to_string(ScaleSource source);
+
+// Where one pair's magnitude came from: "const", "speed", "ground", "carried" (ratios of shared
+// points from pairs that see the ground), "recent_speed" (no ground plane within reach: the last
+// metric length, carried by a ratio where one was measured, else its speed times dt).
+enum class ScaleOrigin { constant, speed, ground, carried, recent_speed };
+std::string to_string(ScaleOrigin origin);
 
 // The no-overlap heuristic: a rotation of `angle` about this camera axis (camera y for a
 // normally mounted camera, camera x for one mounted on its side); camera b's centre is put the
@@ -31,7 +41,9 @@ struct NoOverlapOptions {
 struct HeuristicOptions {
   ScaleSource scale_source = ScaleSource::constant;
   double constant_m = 10.0;  // ScaleSource::constant
-  double speed_mps = 0.0;    // ScaleSource::speed; must then be positive
+  // ScaleSource::speed: must be positive. automatic: the fallback where positive (0: no speed
+  // is known).
+  double speed_mps = 0.0;
   NoOverlapOptions no_overlap;
   // Throws InputError naming the option that is out of range.
   void validate() const;
@@ -46,11 +58,15 @@ std::string to_string(PosePath path);
 struct PairPose {
   Pose pose;  // camera_b_from_camera_a
   PosePath path = PosePath::degenerate;
-  ScaleSource scale_source = ScaleSource::constant;  // of the magnitude, where one was applied
+  ScaleOrigin scale_origin = ScaleOrigin::constant;  // of the magnitude, where one was applied
 };
 
-// The translation magnitude of a pair dt seconds apart. Throws InputError when the speed is used
-// and dt is negative or not finite.
+// Where the fallback magnitude of a pair comes from: the speed for ScaleSource::speed, and for
+// automatic when a speed is given; the constant otherwise.
+ScaleOrigin fallback_origin(const HeuristicOptions& options);
+
+// The fallback translation magnitude of a pair dt seconds apart. Throws InputError when the
+// speed is used and dt is negative or not finite.
 double translation_magnitude(double dt, const HeuristicOptions& options);
 
 // The measured geometry with the magnitude applied, or the no-overlap heuristic where nothing

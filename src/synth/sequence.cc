@@ -83,6 +83,10 @@ Camera synth_camera(const SynthOptions& o) {
   camera.cy = 0.5 * (o.height - 1);
   camera.width = o.width;
   camera.height = o.height;
+  // The road's normal in the camera pitched down by camera_pitch (its mean; the sway averages
+  // out): scene down (0, 0, -1) through the camera's rotation (scene_from_camera).
+  camera.mount = CameraMount{
+      o.camera_height, Eigen::Vector3d(0, std::cos(o.camera_pitch), std::sin(o.camera_pitch))};
   return camera;
 }
 

@@ -68,7 +68,8 @@ struct SynthSequence {
   std::vector<std::size_t> gaps;  // i where frame i + 1 comes more than min_gap after frame i
 };
 
-// The camera of the options: square pixels, principal point at the image centre, no distortion.
+// The camera of the options: square pixels, principal point at the image centre, no distortion,
+// and its mount (camera_height, pitch) for the ground-plane scale.
 Camera synth_camera(const SynthOptions& options);
 
 SynthSequence generate_sequence(const SynthOptions& options);

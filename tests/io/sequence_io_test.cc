@@ -151,6 +151,7 @@ TEST(CameraJson, RoundTripsEveryField) {
   camera.dist = {-0.1, 0.02, 1e-4, -2e-4, 0.003};
   camera.width = 640;
   camera.height = 480;
+  camera.mount = CameraMount{1.65, Eigen::Vector3d(0.01, 0.99, 0.04)};
   const std::string file = (testing::temp_dir("io-camera") / "camera.json").string();
   write_camera_json(file, camera);
   const Camera back = read_camera_json(file);
@@ -158,6 +159,12 @@ TEST(CameraJson, RoundTripsEveryField) {
   EXPECT_EQ(back.dist, camera.dist);
   EXPECT_EQ(back.width, 640);
   EXPECT_EQ(back.height, 480);
+  ASSERT_TRUE(back.mount);
+  EXPECT_EQ(back.mount->height_m, 1.65);
+  EXPECT_EQ(back.mount->down, camera.mount->down);
+  camera.mount.reset();  // no mount written, none read
+  write_camera_json(file, camera);
+  EXPECT_FALSE(read_camera_json(file).mount);
 }
 
 TEST(CameraJson, AcceptsTheChallengeKeys) {
@@ -183,7 +190,15 @@ TEST(CameraJson, RejectsBadFiles) {
         "'width' must be a positive integer"},
        {R"({"fx": 500, "fy": 500, "cx": 1, "cy": 1e999})", "number overflow"},
        {R"({"fx": NaN})", "not valid JSON"},
-       {"[500, 500, 1, 1]", "expected a JSON object"}},
+       {"[500, 500, 1, 1]", "expected a JSON object"},
+       {R"({"fx": 5, "fy": 5, "cx": 1, "cy": 1, "mount": {"down": [0, 1, 0]}})",
+        "'mount' needs 'height_m'"},
+       {R"({"fx": 5, "fy": 5, "cx": 1, "cy": 1, "mount": {"height_m": -1}})",
+        "mount height must be a positive"},
+       {R"({"fx": 5, "fy": 5, "cx": 1, "cy": 1, "mount": {"height_m": 1, "down": [0, 1]}})",
+        "'mount.down' must be an array of three numbers"},
+       {R"({"fx": 5, "fy": 5, "cx": 1, "cy": 1, "mount": {"height_m": 1, "down": [0, 0, 0]}})",
+        "down vector must be finite and non-zero"}},
       [&] { return read_camera_json(file.string()); });
   fs::remove(file);
   EXPECT_INPUT_ERROR(find_camera_file(file.parent_path().string()),

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/error.h"
 #include "eval/metrics.h"
 #include "io/sequence.h"
 #include "matchers/factory.h"
@@ -99,6 +100,35 @@ TEST(Odometry, Kitti07OneHertzEndToEnd) {
     ASSERT_TRUE(pair.two_view.geometry);
     EXPECT_GE(pair.two_view.geometry->inliers.size(), 50u);
   }
+}
+
+// Metric scale with no speed given: the road under a camera 1.65 m high, the ratios of shared
+// points between the ground planes. Phase 6: R_t 0.17 m measured (the paper's 10 m: 4.1 m).
+TEST(Odometry, Kitti07GroundPlaneScaleWithoutASpeed) {
+  MATCHLOC_REQUIRE_SHARED("data/kitti/sequences/07/image_0/000000.png");
+  io::ReadOptions read;
+  read.every = 10;
+  read.phase = 6;
+  const io::Sequence sequence =
+      io::read_sequences(testing::shared_path("data/kitti/sequences/07").string(), read).at(0);
+  OdometryOptions options;
+  options.heuristics.scale_source = ScaleSource::automatic;
+  options.mount = CameraMount{1.65};
+  const OdometryResult result = run_odometry(sequence, *make_matcher("sift"), options);
+  ASSERT_EQ(result.pairs.size(), 15u);
+  const eval::ChallengeErrors errors =
+      eval::challenge_errors(truth_at_used_frames(sequence, result), result.trajectory.poses);
+  EXPECT_LT(errors.translation_m, 0.4);
+  int ground = 0;
+  for (const PairReport& pair : result.pairs) {
+    ground += pair.pose.scale_origin == ScaleOrigin::ground;
+    EXPECT_NE(pair.pose.scale_origin, ScaleOrigin::constant) << pair.from << "->" << pair.to;
+  }
+  EXPECT_GE(ground, 3);
+
+  options.heuristics.scale_source = ScaleSource::ground;  // needs a mount, from somewhere
+  options.mount.reset();
+  EXPECT_THROW(run_odometry(sequence, *make_matcher("sift"), options), InputError);
 }
 
 TEST(RunOutput, WritesTrajectoryReportPlotAndMetrics) {

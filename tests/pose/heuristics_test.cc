@@ -28,7 +28,7 @@ TEST(Heuristics, ConstantMagnitudeScalesTheMeasuredDirection) {
   options.constant_m = 7.5;
   const PairPose posed = apply_heuristics(measured, 1.3, options);
   EXPECT_EQ(posed.path, PosePath::essential);
-  EXPECT_EQ(posed.scale_source, ScaleSource::constant);
+  EXPECT_EQ(posed.scale_origin, ScaleOrigin::constant);
   EXPECT_NEAR((posed.pose.t - 7.5 * measured.geometry->direction).norm(), 0.0, 1e-12);
   EXPECT_EQ(posed.pose.R, measured.geometry->R);
 }
@@ -39,7 +39,7 @@ TEST(Heuristics, SpeedTimesIntervalGivesTheMagnitude) {
   options.speed_mps = 6.0;
   const PairPose posed = apply_heuristics(measured_clean_pair(2), 2.5, options);
   EXPECT_NEAR(posed.pose.t.norm(), 15.0, 1e-9);
-  EXPECT_EQ(posed.scale_source, ScaleSource::speed);
+  EXPECT_EQ(posed.scale_origin, ScaleOrigin::speed);
   EXPECT_DOUBLE_EQ(translation_magnitude(0.5, options), 3.0);
   EXPECT_THROW(translation_magnitude(-1.0, options), InputError);
   EXPECT_THROW(translation_magnitude(std::nan(""), options), InputError);
@@ -98,9 +98,27 @@ TEST(Heuristics, NamesOfPathsAndScaleSources) {
   EXPECT_EQ(to_string(PosePath::stationary), "stationary");
   EXPECT_EQ(to_string(PosePath::no_overlap), "no_overlap");
   EXPECT_EQ(to_string(PosePath::degenerate), "degenerate");
-  for (const std::string name : {"const", "speed"})
+  for (const std::string name : {"const", "speed", "ground", "auto"})
     EXPECT_EQ(to_string(parse_scale_source(name)), name);
-  EXPECT_THROW(parse_scale_source("ground"), InputError);
+  EXPECT_THROW(parse_scale_source("carried"), InputError);  // a pair's origin, not a source
+  EXPECT_EQ(to_string(ScaleOrigin::carried), "carried");
+}
+
+TEST(Heuristics, GroundAndAutoFallBackToTheSpeedWhereGivenElseTheConstant) {
+  HeuristicOptions options;
+  options.scale_source = ScaleSource::ground;
+  options.speed_mps = 5;  // ground falls back to the constant, whatever the speed
+  EXPECT_EQ(fallback_origin(options), ScaleOrigin::constant);
+  EXPECT_EQ(translation_magnitude(2.0, options), 10.0);
+  options.scale_source = ScaleSource::automatic;
+  EXPECT_EQ(fallback_origin(options), ScaleOrigin::speed);
+  EXPECT_EQ(translation_magnitude(2.0, options), 10.0);  // 5 m/s * 2 s
+  EXPECT_EQ(translation_magnitude(1.0, options), 5.0);
+  options.speed_mps = 0;  // no speed known
+  EXPECT_EQ(fallback_origin(options), ScaleOrigin::constant);
+  EXPECT_EQ(translation_magnitude(1.0, options), 10.0);
+  options.speed_mps = -1;
+  EXPECT_THROW(options.validate(), InputError);
 }
 
 }  // namespace

@@ -152,8 +152,8 @@ nlohmann::json to_json(const PairInputOptions& o) {
           {"size", {o.size.width, o.size.height}},
           {"steps", o.steps},
           {"triangulation",
-           {{"max_reprojection_px", o.triangulation.max_reprojection_px},
-            {"min_parallax_deg", o.triangulation.min_parallax_deg},
+           {{"max_reprojection_px", o.triangulation.points.max_reprojection_px},
+            {"min_parallax_deg", o.triangulation.points.min_parallax_deg},
             {"densify", densify(o.triangulation.densify)}}},
           {"flow_densify", densify(o.flow_densify)}};
 }

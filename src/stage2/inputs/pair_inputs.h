@@ -33,7 +33,7 @@ struct PairInputOptions {
   // k = 1 takes the pipeline's own pair, k > 1 is matched and measured anew from the prepared
   // frames with the same two-view and heuristic options.
   std::vector<int> steps{1};
-  TriangulationOptions triangulation;
+  TriangulatedDepthOptions triangulation;
   DensifyOptions flow_densify;
   // Throws InputError naming the option that is out of range or unknown.
   void validate() const;

@@ -50,8 +50,8 @@ PairInputOptions pair_input_options_from_json(const json& j, const std::string& 
     const json& t = j.at("triangulation");
     check_keys(t, {"max_reprojection_px", "min_parallax_deg", "densify"}, where,
                "inputs.triangulation.");
-    o.triangulation.max_reprojection_px = t.at("max_reprojection_px").get<double>();
-    o.triangulation.min_parallax_deg = t.at("min_parallax_deg").get<double>();
+    o.triangulation.points.max_reprojection_px = t.at("max_reprojection_px").get<double>();
+    o.triangulation.points.min_parallax_deg = t.at("min_parallax_deg").get<double>();
     o.triangulation.densify =
         densify_from_json(t.at("densify"), where, "inputs.triangulation.densify.");
     o.flow_densify = densify_from_json(j.at("flow_densify"), where, "inputs.flow_densify.");

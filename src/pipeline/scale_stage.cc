@@ -1,0 +1,156 @@
+#include "pipeline/scale_stage.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+
+namespace matchloc {
+namespace {
+
+// Lengths that measurements of the ground support; a recent speed is metric but only assumed.
+bool is_measured_metric(ScaleOrigin origin) {
+  return origin == ScaleOrigin::ground || origin == ScaleOrigin::carried;
+}
+
+// The pose's translation given `length` metres along its direction (the no-overlap heuristic's
+// too: its direction is the heading it assumes).
+void set_length(PairReport& pair, double length) {
+  const double norm = pair.pose.pose.t.norm();
+  if (norm > 0) pair.pose.pose.t *= length / norm;
+}
+
+bool confident_ground(const PairReport& r) { return r.ground && r.ground->confident; }
+
+// What is known about each pair's length: its ground plane where confident, and its ratio to
+// the previous pair: measured by shared points (confident: precise; from a few points: weak),
+// else a constant speed assumed (the ratio of the intervals, weaker still). Stationary pairs
+// and pairs not adjacent to the previous one break the chain.
+std::vector<ChainPair> chain_of(const std::vector<const PairReport*>& pairs,
+                                const ScaleOptions& o) {
+  std::vector<ChainPair> chain(pairs.size());
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const PairReport& r = *pairs[k];
+    if (r.pose.path == PosePath::stationary) continue;
+    if (confident_ground(r))
+      chain[k].absolute =
+          ChainMeasurement{r.ground->scale, std::max(r.ground->standard_error, o.ground_sigma)};
+    if (k == 0) continue;
+    const PairReport& before = *pairs[k - 1];
+    if (before.pose.path == PosePath::stationary || before.to != r.from) continue;
+    if (r.carried && r.carried->confident) {
+      chain[k].ratio = ChainMeasurement{r.carried->ratio,
+                                        std::max(r.carried->standard_error, o.carried_sigma)};
+    } else if (r.carried && r.carried->points >= 2 && r.carried->ratio > 0) {
+      chain[k].ratio = ChainMeasurement{r.carried->ratio,
+                                        std::max(r.carried->standard_error, o.weak_ratio_sigma)};
+    } else if (r.dt > 0 && before.dt > 0 && std::isfinite(r.dt) && std::isfinite(before.dt)) {
+      chain[k].ratio = ChainMeasurement{r.dt / before.dt, o.assumed_sigma};
+    }
+  }
+  return chain;
+}
+
+// The solved lengths into the pairs' poses, each marked as the scale stage's.
+void apply_chain(const std::vector<std::optional<double>>& lengths,
+                 const std::vector<PairReport*>& pairs, const std::string& stage) {
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    PairReport& r = *pairs[k];
+    if (!lengths[k] || r.pose.path == PosePath::stationary) continue;
+    set_length(r, *lengths[k]);
+    r.pose.scale_origin = confident_ground(r) ? ScaleOrigin::ground : ScaleOrigin::carried;
+    if (std::find(r.amended_by.begin(), r.amended_by.end(), stage) == r.amended_by.end())
+      r.amended_by.push_back(stage);
+  }
+}
+
+}  // namespace
+
+void ScaleOptions::validate() const {
+  ground.validate();
+  carried.validate();
+  chain.validate();
+  if (!(ground_sigma > 0) || !(carried_sigma > 0) || !(weak_ratio_sigma > 0) ||
+      !(assumed_sigma > 0) || !(prior_sigma > 0))
+    throw InputError("scale options", "the sigmas must be positive");
+  if (window_frames < 3) throw InputError("scale.window_frames", "must be at least 3");
+}
+
+ScaleStage::ScaleStage(ScaleSource source, const CameraMount& mount, const ScaleOptions& options)
+    : source_(source), mount_(mount), options_(options) {
+  if (source != ScaleSource::ground && source != ScaleSource::automatic)
+    throw std::invalid_argument("ScaleStage: the source must be ground or automatic");
+  mount_.validate("camera mount");
+  options_.validate();
+}
+
+void ScaleStage::process(FrameWindow& window, const Camera& camera) const {
+  auto& pairs = window.pairs();
+  WindowPair& current = pairs.back();
+  PairReport& report = current.report;
+  if (report.pose.path == PosePath::stationary) return;  // no translation to scale
+  const bool measured = report.pose.path == PosePath::essential && report.two_view.geometry;
+  if (measured) {
+    report.ground = fit_ground_plane(current.matches, *report.two_view.geometry, camera, mount_,
+                                     options_.ground);
+  }
+  if (source_ == ScaleSource::ground) {
+    if (confident_ground(report)) {
+      set_length(report, report.ground->scale);
+      report.pose.scale_origin = ScaleOrigin::ground;
+      report.amended_by.push_back(name());
+    }
+    return;
+  }
+  const WindowPair* previous = pairs.size() >= 2 ? &pairs[pairs.size() - 2] : nullptr;
+  if (measured && previous && previous->report.to == report.from &&
+      previous->report.pose.path == PosePath::essential && previous->report.two_view.geometry) {
+    report.carried =
+        carried_scale(previous->matches, *previous->report.two_view.geometry, current.matches,
+                      *report.two_view.geometry, camera, options_.carried);
+  }
+
+  std::vector<const PairReport*> reports;
+  for (const WindowPair& p : pairs) reports.push_back(&p.report);
+  std::vector<ChainPair> chain = chain_of(reports, options_);
+  // The oldest pair's length so far stands for the pairs that left the window.
+  const PairReport& oldest = pairs.front().report;
+  if (oldest.pose.path != PosePath::stationary &&
+      (is_measured_metric(oldest.pose.scale_origin) ||
+       oldest.pose.scale_origin == ScaleOrigin::recent_speed)) {
+    chain.front().absolute = ChainMeasurement{
+        oldest.pose.pose.t.norm(), oldest.pose.scale_origin == ScaleOrigin::recent_speed
+                                       ? options_.assumed_sigma
+                                       : options_.prior_sigma};
+  }
+  std::vector<PairReport*> targets;
+  for (WindowPair& p : pairs) targets.push_back(&p.report);
+  apply_chain(solve_scale_chain(chain, options_.chain), targets, name());
+  if (report.pose.scale_origin != ScaleOrigin::constant &&
+      report.pose.scale_origin != ScaleOrigin::speed)
+    return;
+  // Nothing reaches the new pair: the previous pair's metric speed times its interval.
+  if (!previous) return;
+  const PairReport& before = previous->report;
+  if (!is_measured_metric(before.pose.scale_origin) &&
+      before.pose.scale_origin != ScaleOrigin::recent_speed)
+    return;
+  if (before.dt > 0 && std::isfinite(report.dt) && report.dt >= 0) {
+    set_length(report, before.pose.pose.t.norm() / before.dt * report.dt);
+    report.pose.scale_origin = ScaleOrigin::recent_speed;
+    report.amended_by.push_back(name());
+  }
+}
+
+void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& options) {
+  options.validate();
+  std::vector<const PairReport*> reports;
+  std::vector<PairReport*> targets;
+  for (PairReport& p : pairs) {
+    reports.push_back(&p);
+    targets.push_back(&p);
+  }
+  apply_chain(solve_scale_chain(chain_of(reports, options), options.chain), targets, "scale");
+}
+
+}  // namespace matchloc

@@ -1,0 +1,55 @@
+// pipeline: the metric scale of each pair, as the stage right after the heuristics. Under the
+// ground scale source, a measured pair takes its translation's length from the road under a
+// camera of known height (ba/ground_plane.h). Under automatic, the lengths of the pairs in the
+// window are solved together (ba/scale_chain.h) from the ground planes they see confidently and
+// the ratios that the points shared by consecutive pairs give (ba/carried_scale.h), the oldest
+// pair's earlier estimate held as a prior; a new pair that no ground plane reaches takes the
+// previous pair's metric speed times its interval. Everything else keeps the heuristics'
+// fallback.
+#pragma once
+
+#include <optional>
+
+#include "ba/carried_scale.h"
+#include "ba/ground_plane.h"
+#include "ba/scale_chain.h"
+#include "pipeline/window.h"
+
+namespace matchloc {
+
+struct ScaleOptions {
+  GroundPlaneOptions ground;
+  CarriedScaleOptions carried;
+  ScaleChainOptions chain;
+  // The smallest relative sigma each measurement is given in the chain: a plane's standard error
+  // leaves out how far its normal may be off; the ratios' leaves out correlated depth errors.
+  double ground_sigma = 0.10, carried_sigma = 0.01;
+  double weak_ratio_sigma = 0.15;  // a ratio from fewer shared points than carried.min_points
+  double assumed_sigma = 0.3;      // a constant speed assumed between two pairs; a recent speed
+  double prior_sigma = 0.05;       // of the oldest pair's earlier estimate, where measured
+  // After the whole sequence, its lengths solved again all at once (run_odometry), so that a
+  // ground plane seen late also corrects pairs that left the window before it.
+  bool whole_sequence = true;
+  std::size_t window_frames = 8;  // the window the automatic source solves over, at least 3
+  void validate() const;
+};
+
+class ScaleStage final : public PairStage {
+ public:
+  // `source` is ScaleSource::ground or automatic; the mount is the camera's (its height and the
+  // road's normal). Throws InputError for invalid options.
+  ScaleStage(ScaleSource source, const CameraMount& mount, const ScaleOptions& options);
+  std::string name() const override { return "scale"; }
+  void process(FrameWindow& window, const Camera& camera) const override;
+
+ private:
+  ScaleSource source_;
+  CameraMount mount_;
+  ScaleOptions options_;
+};
+
+// The lengths of all of a sequence's pairs solved from the evidence the scale stage left on them
+// (ScaleOptions::whole_sequence). Pairs no ground plane reaches keep their lengths.
+void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& options);
+
+}  // namespace matchloc

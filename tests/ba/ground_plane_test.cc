@@ -1,0 +1,111 @@
+#include "ba/ground_plane.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/error.h"
+#include "core/pose.h"
+#include "support/cameras.h"
+
+namespace matchloc {
+namespace {
+
+// A road `height_m` below camera a, seen 6-30 m ahead, tilted by `pitch` about camera x, with
+// buildings and cars above it; camera b is `baseline_m` ahead. Matches from exact projections
+// plus `noise_px`, and the true geometry (unit baseline) as what stage 1 measured.
+struct RoadScene {
+  std::vector<Match> matches;
+  MeasuredGeometry geometry;
+  Eigen::Vector3d down;
+};
+
+RoadScene road_scene(const Camera& camera, double height_m, double baseline_m, double pitch,
+                     double noise_px, bool with_road = true) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> lateral(-6, 6), ahead(6, 30), up(0.5, 8);
+  std::normal_distribution<double> noise(0, noise_px);
+  const Eigen::Matrix3d tilt = rotation_about(Eigen::Vector3d::UnitX(), pitch);
+  RoadScene scene;
+  scene.down = tilt * Eigen::Vector3d::UnitY();
+  scene.geometry.R = rotation_about(Eigen::Vector3d::UnitY(), 0.03);
+  scene.geometry.direction = Eigen::Vector3d(0.05, 0.0, -1.0).normalized();
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 80 && with_road; ++i)  // on the road
+    points.push_back(tilt * Eigen::Vector3d(lateral(rng), height_m, ahead(rng)) / baseline_m);
+  for (int i = 0; i < 60; ++i)  // buildings and cars, above it
+    points.push_back(tilt * Eigen::Vector3d(lateral(rng), height_m - up(rng), ahead(rng)) /
+                     baseline_m);
+  const auto project = [&](const Eigen::Vector3d& X) {
+    return cv::Point2f(static_cast<float>(camera.fx * X.x() / X.z() + camera.cx + noise(rng)),
+                       static_cast<float>(camera.fy * X.y() / X.z() + camera.cy + noise(rng)));
+  };
+  for (const Eigen::Vector3d& Xa : points) {
+    const Eigen::Vector3d Xb = scene.geometry.R * Xa + scene.geometry.direction;
+    if (Xb.z() < 1) continue;
+    scene.geometry.inliers.push_back(static_cast<int>(scene.matches.size()));
+    scene.matches.push_back({project(Xa), project(Xb)});
+  }
+  return scene;
+}
+
+TEST(GroundPlane, RecoversTheScaleOfALevelRoad) {
+  const Camera camera = testing::kitti_camera();
+  const RoadScene scene = road_scene(camera, 1.65, 8.25, 0, 0.3);
+  const auto fit =
+      fit_ground_plane(scene.matches, scene.geometry, camera, CameraMount{1.65, scene.down});
+  ASSERT_TRUE(fit);
+  EXPECT_TRUE(fit->confident);
+  EXPECT_NEAR(fit->scale, 8.25, 0.02 * 8.25);  // 2 %
+  EXPECT_GE(fit->inliers, 40);
+  EXPECT_LT(fit->standard_error, 0.02);
+}
+
+TEST(GroundPlane, FollowsAPitchedCameraWithinTheNormalBound) {
+  const Camera camera = testing::kitti_camera();
+  const double pitch = 3.0 * kPi / 180;  // the mount says level: the fit must find the tilt
+  const RoadScene scene = road_scene(camera, 1.5, 4.0, pitch, 0.2);
+  GroundPlaneOptions options;
+  options.fit_normal = true;
+  const auto fit = fit_ground_plane(scene.matches, scene.geometry, camera,
+                                    CameraMount{1.5, Eigen::Vector3d::UnitY()}, options);
+  ASSERT_TRUE(fit);
+  EXPECT_TRUE(fit->confident);
+  EXPECT_NEAR(fit->scale, 4.0, 0.03 * 4.0);
+  EXPECT_LT(std::acos(fit->normal.dot(scene.down)), 0.5 * kPi / 180);
+}
+
+TEST(GroundPlane, AHeldNormalTakesThePitchFromTheMount) {
+  const Camera camera = testing::kitti_camera();
+  const RoadScene scene = road_scene(camera, 1.5, 6.0, 3.0 * kPi / 180, 0.2);
+  const auto held = fit_ground_plane(scene.matches, scene.geometry, camera,
+                                     CameraMount{1.5, scene.down});  // calibrated: right
+  ASSERT_TRUE(held && held->confident);
+  EXPECT_NEAR(held->scale, 6.0, 0.02 * 6.0);
+  EXPECT_EQ(held->normal, scene.down.normalized());
+}
+
+TEST(GroundPlane, NotConfidentWithoutARoad) {
+  const Camera camera = testing::kitti_camera();
+  const RoadScene scene = road_scene(camera, 1.65, 8.25, 0, 0.3, /*with_road=*/false);
+  const auto fit =
+      fit_ground_plane(scene.matches, scene.geometry, camera, CameraMount{1.65, scene.down});
+  EXPECT_TRUE(!fit || !fit->confident);
+}
+
+TEST(GroundPlane, NothingForAStationaryGeometryAndBadOptionsThrow) {
+  const Camera camera = testing::kitti_camera();
+  RoadScene scene = road_scene(camera, 1.65, 8.25, 0, 0.3);
+  scene.geometry.model = GeometryModel::stationary;
+  EXPECT_FALSE(fit_ground_plane(scene.matches, scene.geometry, camera, CameraMount{1.65}));
+  scene.geometry.model = GeometryModel::essential;
+  EXPECT_THROW(fit_ground_plane(scene.matches, scene.geometry, camera, CameraMount{0}), InputError);
+  GroundPlaneOptions bad;
+  bad.inlier_tolerance = 0;
+  EXPECT_THROW(fit_ground_plane(scene.matches, scene.geometry, camera, CameraMount{1.65}, bad),
+               InputError);
+}
+
+}  // namespace
+}  // namespace matchloc
