@@ -20,11 +20,14 @@ include(cmake/Sanitizers.cmake)
 
 # Eigen::all and index-list slicing (pose/) came with Eigen 3.4.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d video)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d video videoio)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of weights files in run configurations
+# EXIF timestamps and focal lengths of a plain folder of photos (io/exif.h).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBEXIF REQUIRED IMPORTED_TARGET libexif)
 
 # The learned matchers and optical flow (src/deep) run on LibTorch; everything else builds and
 # tests without it.

@@ -8,6 +8,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # SHA-256 of the weights a run used (OUT/config.json).
   libssl-dev
+  # EXIF DateTimeOriginal and the 35 mm focal length of a plain folder of photos (src/io/exif.cc).
+  libexif-dev
   # The learned matchers and flow (src/deep) run on LibTorch, which falls back to the reference
   # BLAS (~3.6 GFLOP/s) without OpenBLAS (~95 GFLOP/s with).
   libtorch-dev libopenblas0-pthread

@@ -31,10 +31,14 @@ struct RunFlags {
   double camera_height = 0;
   std::string frames;
   std::vector<int> crop;
+  std::string camera;  // --camera fx,fy,cx,cy[,k1,k2,p1,p2,k3]
 };
 void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags);
 // Applies the flags that were given on `command` (and only those) and validates the options.
 void parse_run_flags(const CLI::App& command, const RunFlags& flags, RunRequest& request);
+// --fps and --camera, the timestamps and intrinsics of inputs that have none (a plain folder of
+// images, a video): `run` and `features`; parse_run_flags() reads --camera.
+void add_source_flags(CLI::App& command, RunRequest& request, RunFlags& flags);
 // --seed and --frames, shared by `synth` and `demo`.
 void add_synth_flags(CLI::App& command, synth::SynthOptions& options);
 // Renders a synthetic sequence into out_dir with progress on stderr.

@@ -67,6 +67,7 @@ void add_features_command(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--frames", flags->frames,
                       "Only frames A:B of the input (B excluded; either end may be left out)");
+  add_source_flags(*command, *request, *flags);
   command->add_option("--cache", feature_flags->cache, "Cache folder")->capture_default_str();
   add_input_flags(*command, *inputs, feature_flags->size);
   add_run_flags(*command, *request, *flags);

@@ -93,6 +93,14 @@ void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags) {
   command.add_flag("-q,--quiet", request.quiet, "No progress on stderr");
 }
 
+void add_source_flags(CLI::App& command, RunRequest& request, RunFlags& flags) {
+  command.add_option_function<double>(
+      "--fps", [&request](double fps) { request.read.fps = fps; },
+      "Images: frame k at k / F s; video: the frame nearest each 1 / F s (default: every frame)");
+  command.add_option("--camera", flags.camera,
+                     "Intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3] in pixels (replaces camera.json)");
+}
+
 void parse_run_flags(const CLI::App& command, const RunFlags& flags, RunRequest& request) {
   // Only what was given: the rest keeps the request's values (from --config, or the defaults).
   const auto given = [&](const char* name) {
@@ -102,6 +110,7 @@ void parse_run_flags(const CLI::App& command, const RunFlags& flags, RunRequest&
   if (given("--format")) request.read.format = io::parse_input_format(flags.format);
   // Bound by run and features only (demo's --frames is the synthetic sequence's length).
   if (!flags.frames.empty()) request.read.frames = io::parse_frame_range(flags.frames);
+  if (!flags.camera.empty()) request.read.camera = io::parse_camera_flag(flags.camera);
   if (given("--output-format"))
     request.output_format = io::parse_trajectory_format(flags.output_format);
   if (given("--method"))
@@ -140,7 +149,12 @@ void run_and_print(const RunRequest& request) {
   }
   std::vector<const PairStage*> stages;
   if (refiner) stages.push_back(refiner.get());
-  const RunSummary summary = run_to_folder(request, stages);
+  RunRequest told = request;
+  // Where the timestamps and camera came from; -q keeps only the warnings.
+  told.on_input_note = [quiet = request.quiet](const std::string& line) {
+    if (!quiet || line.rfind("warning: ", 0) == 0) std::cerr << line << "\n";
+  };
+  const RunSummary summary = run_to_folder(told, stages);
   for (const std::string& warning : summary.warnings) std::cerr << "warning: " << warning << "\n";
   if (!summary.metrics_table.empty()) std::cout << summary.metrics_table << "\n";
   std::cout << summary.pairs << " pairs; wrote";
@@ -190,9 +204,13 @@ void add_run_command(CLI::App& app) {
       ->check(CLI::IsMember({"magnitude", "pose"}))
       ->capture_default_str();
   command->add_option("input", request->input,
-                      "Folder, KITTI sequence, TUM folder or challenge CSV (or from --config)");
-  command->add_option("--format", flags->format, "Input format: auto, folder, kitti, tum, aisg")
+                      "Folder, KITTI sequence, TUM folder, challenge CSV, folder of images or "
+                      "video file (or from --config)");
+  command
+      ->add_option("--format", flags->format,
+                   "Input format: auto, folder, kitti, tum, aisg, images, video")
       ->capture_default_str();
+  add_source_flags(*command, *request, *flags);
   command->add_option("-o,--out", request->out_dir, "Output folder")->required();
   command->add_option("--frames", flags->frames,
                       "Only frames A:B of the input (B excluded; either end may be left out)");

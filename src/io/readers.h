@@ -24,6 +24,11 @@ Sequence read_folder_format(const fs::path& dir, const ReadOptions& options);
 Sequence read_kitti_format(const fs::path& path, const ReadOptions& options);
 Sequence read_tum_format(const fs::path& dir, const ReadOptions& options);
 std::vector<Sequence> read_aisg_format(const fs::path& file, const ReadOptions& options);
+// image_folder_format.cc and video_format.cc.
+Sequence read_image_folder(const fs::path& dir, const ReadOptions& options);
+Sequence read_video(const fs::path& file, const ReadOptions& options);
+// Whether `dir` holds .png/.jpg/.jpeg files, directly or in images/.
+bool holds_images(const fs::path& dir);
 
 // Format detection asks these too: whether `dir` is a KITTI sequence folder (calib.txt and
 // times.txt), and the sequence folders directly under `dir`, sorted.
@@ -46,7 +51,7 @@ Sequence new_sequence(const fs::path& source, const std::string& id);
 void keep_selected(Sequence& sequence, const ReadOptions& options);
 
 // Checks that every kept frame has its image, takes the image size from the first one and
-// validates the camera against it.
+// validates the camera against it (an unknown camera gets its principal point at the centre).
 Sequence finish_sequence(Sequence sequence, const std::string& camera_file);
 
 }  // namespace matchloc::io

@@ -2,7 +2,8 @@
 #include "io/sequence.h"
 
 #include <algorithm>
-#include <map>
+#include <cmath>
+#include <iterator>
 #include <stdexcept>
 
 #include "core/error.h"
@@ -85,29 +86,69 @@ Sequence finish_sequence(Sequence sequence, const std::string& camera_file) {
   }
   camera.width = size.width;
   camera.height = size.height;
+  if (sequence.camera_from == CameraSource::unknown) {
+    camera.cx = (size.width - 1) / 2.0;  // pixel centres at integers, as OpenCV's
+    camera.cy = (size.height - 1) / 2.0;
+    return sequence;
+  }
   camera.validate(camera_file);
   return sequence;
 }
 
 // --- sequence.h ------------------------------------------------------------------------------
 
-InputFormat parse_input_format(const std::string& name) {
-  static const std::map<std::string, InputFormat> formats = {{"auto", InputFormat::automatic},
-                                                             {"folder", InputFormat::folder},
-                                                             {"kitti", InputFormat::kitti},
-                                                             {"tum", InputFormat::tum},
-                                                             {"aisg", InputFormat::aisg}};
-  const auto it = formats.find(name);
-  if (it == formats.end()) {
-    throw InputError("--format", "unknown input format '" + name +
-                                     "' (expected auto, folder, kitti, tum or aisg)");
+namespace {
+
+// The name of each value of an enum whose values run 0, 1, ... in `names`' order, and back.
+template <typename Enum, std::size_t N>
+Enum parse_enum(const std::string& name, const char* const (&names)[N], const std::string& where,
+                const std::string& what) {
+  std::string expected;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (name == names[i]) return static_cast<Enum>(i);
+    expected += std::string(i == 0 ? "" : i + 1 == N ? " or " : ", ") + names[i];
   }
-  return it->second;
+  throw InputError(where, "unknown " + what + " '" + name + "' (expected " + expected + ")");
 }
 
-std::string to_string(InputFormat format) {
-  constexpr const char* kNames[] = {"auto", "folder", "kitti", "tum", "aisg"};  // enum order
-  return kNames[static_cast<int>(format)];
+constexpr const char* kFormatNames[] = {"auto", "folder", "kitti", "tum",
+                                        "aisg", "images", "video"};
+constexpr const char* kStampSourceNames[] = {"listed", "fps", "file_names", "exif", "container"};
+constexpr const char* kCameraSourceNames[] = {"file", "flag", "exif", "estimated", "unknown"};
+
+bool is_video_file(const fs::path& path) {
+  static const char* const kExtensions[] = {".mp4", ".avi",  ".mov", ".mkv", ".webm", ".m4v",
+                                            ".mpg", ".mpeg", ".wmv", ".flv", ".ts",   ".mts"};
+  const std::string ext = lower(path.extension().string());
+  return std::find(std::begin(kExtensions), std::end(kExtensions), ext) != std::end(kExtensions);
+}
+
+}  // namespace
+
+InputFormat parse_input_format(const std::string& name) {
+  return parse_enum<InputFormat>(name, kFormatNames, "--format", "input format");
+}
+
+std::string to_string(InputFormat format) { return kFormatNames[static_cast<int>(format)]; }
+
+StampSource parse_stamp_source(const std::string& name) {
+  return parse_enum<StampSource>(name, kStampSourceNames, "timestamps_from", "timestamp source");
+}
+
+std::string to_string(StampSource source) { return kStampSourceNames[static_cast<int>(source)]; }
+
+CameraSource parse_camera_source(const std::string& name) {
+  return parse_enum<CameraSource>(name, kCameraSourceNames, "camera_from", "camera source");
+}
+
+std::string to_string(CameraSource source) { return kCameraSourceNames[static_cast<int>(source)]; }
+
+void ReadOptions::validate() const {
+  if (fps && !(*fps > 0 && std::isfinite(*fps))) {
+    throw InputError("--fps",
+                     "must be a positive number of frames per second, got " + format_number(*fps));
+  }
+  if (camera) camera->validate("--camera");
 }
 
 InputFormat detect_input_format(const std::string& path) {
@@ -115,9 +156,10 @@ InputFormat detect_input_format(const std::string& path) {
   if (!fs::exists(input)) throw InputError(path, "does not exist");
   if (!fs::is_directory(input)) {
     if (lower(input.extension().string()) == ".csv") return InputFormat::aisg;
+    if (is_video_file(input)) return InputFormat::video;
     throw InputError(path,
-                     "cannot tell the input format: a file must be a challenge .csv; "
-                     "for the other formats pass the folder");
+                     "cannot tell the input format: a file must be a challenge .csv or a video "
+                     "(.mp4, .avi, .mov, .mkv, ...); for the other formats pass the folder");
   }
   if (fs::is_empty(input)) throw InputError(path, "folder is empty");
   if (fs::exists(input / "rgb.txt")) return InputFormat::tum;
@@ -126,15 +168,17 @@ InputFormat detect_input_format(const std::string& path) {
     return InputFormat::kitti;
   }
   if (fs::exists(input / "frames.csv")) return InputFormat::folder;
+  if (holds_images(input)) return InputFormat::images;
   throw InputError(path,
                    "cannot tell the input format: looked for rgb.txt (tum), calib.txt + "
-                   "times.txt or sequences/ (kitti), frames.csv (folder) or a .csv file "
-                   "(aisg); pass --format to choose");
+                   "times.txt or sequences/ (kitti), frames.csv (folder), .png/.jpg/.jpeg "
+                   "images (images), a .csv file (aisg) or a video file; pass --format to choose");
 }
 
-std::vector<Sequence> read_sequences(const std::string& path, const ReadOptions& options) {
-  const InputFormat format =
-      options.format == InputFormat::automatic ? detect_input_format(path) : options.format;
+namespace {
+
+std::vector<Sequence> read_format(const std::string& path, InputFormat format,
+                                  const ReadOptions& options) {
   switch (format) {
     case InputFormat::folder:
       return {read_folder_format(path, options)};
@@ -144,10 +188,44 @@ std::vector<Sequence> read_sequences(const std::string& path, const ReadOptions&
       return {read_tum_format(path, options)};
     case InputFormat::aisg:
       return read_aisg_format(path, options);
+    case InputFormat::images:
+      return {read_image_folder(path, options)};
+    case InputFormat::video:
+      return {read_video(path, options)};
     case InputFormat::automatic:
       break;
   }
   throw std::logic_error("read_sequences: unhandled input format");
+}
+
+}  // namespace
+
+std::vector<Sequence> read_sequences(const std::string& path, const ReadOptions& options) {
+  options.validate();
+  const InputFormat format =
+      options.format == InputFormat::automatic ? detect_input_format(path) : options.format;
+  const bool own_sources = format == InputFormat::images || format == InputFormat::video;
+  if (options.fps && !own_sources) {
+    throw InputError("--fps", "applies to a folder of images or a video; " + path + " (" +
+                                  to_string(format) + ") lists its own timestamps");
+  }
+  std::vector<Sequence> sequences = read_format(path, format, options);
+  for (Sequence& sequence : sequences) {
+    if (options.camera && !own_sources) {  // those two apply it themselves
+      Camera camera = *options.camera;
+      camera.width = sequence.camera.width;
+      camera.height = sequence.camera.height;
+      camera.validate("--camera");
+      sequence.camera = camera;
+      sequence.camera_from = CameraSource::flag;
+    }
+    if (sequence.camera_from == CameraSource::unknown && !options.allow_unknown_focal) {
+      throw InputError(sequence.source,
+                       "no focal length: no camera.json, no --camera fx,fy,cx,cy and no EXIF "
+                       "FocalLengthIn35mmFilm (`matchloc run` estimates it from the first pairs)");
+    }
+  }
+  return sequences;
 }
 
 FrameRange parse_frame_range(const std::string& text, const std::string& where) {

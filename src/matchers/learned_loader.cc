@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "core/error.h"
+#include "core/module_file.h"
 
 #ifdef MATCHLOC_WITH_TORCH
 #include <dlfcn.h>
@@ -44,27 +45,10 @@ std::vector<std::string> names_of(const Factories& factories) {
   return names;
 }
 
-// $MATCHLOC_LEARNED_LIB, else ../lib/ beside the executable (the build tree's bin/ and lib/, or
-// an installed prefix), else where this build put it (for programs elsewhere in the build tree,
-// such as the tests).
+// $MATCHLOC_LEARNED_LIB, else ../lib/ beside the executable, else where this build put it.
 fs::path library_file(const std::string& where, const std::string& name) {
-  if (const char* env = std::getenv("MATCHLOC_LEARNED_LIB"); env != nullptr && *env != '\0')
-    return env;
-  std::vector<fs::path> candidates;
-  std::error_code error;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", error);
-  if (!error)
-    candidates.push_back(exe.parent_path().parent_path() / "lib" / MATCHLOC_LEARNED_LIB_NAME);
-  candidates.emplace_back(MATCHLOC_LEARNED_LIB_BUILD_PATH);
-  std::string tried;
-  for (const fs::path& candidate : candidates) {
-    if (fs::is_regular_file(candidate, error)) return candidate;
-    tried += (tried.empty() ? "" : ", ") + candidate.string();
-  }
-  throw InputError(where, name +
-                              " needs " MATCHLOC_LEARNED_LIB_NAME
-                              " (the learned models), not found (looked for " +
-                              tried + "; set MATCHLOC_LEARNED_LIB to the file)");
+  return find_module_file("MATCHLOC_LEARNED_LIB", MATCHLOC_LEARNED_LIB_NAME,
+                          MATCHLOC_LEARNED_LIB_BUILD_PATH, where, name + " (the learned models)");
 }
 
 const Registry* open_library(const std::string& where, const std::string& name) {

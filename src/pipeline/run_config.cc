@@ -87,7 +87,11 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
        {{"format", io::to_string(request.read.format)},
         {"frames", io::to_string(request.read.frames)},
         {"every", request.read.every},
-        {"phase", request.read.phase}}},
+        {"phase", request.read.phase},
+        // The inputs' own sources (images, video): null when not given.
+        {"fps", request.read.fps ? json(*request.read.fps) : json(nullptr)},
+        {"camera",
+         request.read.camera ? json(io::to_string(*request.read.camera)) : json(nullptr)}}},
       {"matcher",
        {{"name", request.matcher},
         {"weights", weights_file},
@@ -190,7 +194,13 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
   read.read("frames", frames);
   read.read("every", request.read.every);
   read.read("phase", request.read.phase);
+  double fps = std::nan("");  // null or absent: not given
+  std::string camera;
+  read.read("fps", fps);
+  read.read("camera", camera);
   read.finish();
+  if (!std::isnan(fps)) request.read.fps = fps;
+  if (!camera.empty()) request.read.camera = io::parse_camera_flag(camera);
 
   MatcherOptions& m = request.matcher_options;
   ObjectReader matcher = top.child("matcher");

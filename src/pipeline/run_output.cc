@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "eval/plot.h"
 #include "eval/report.h"
+#include "pipeline/camera_estimation.h"
 #include "pipeline/progress.h"
 #include "pipeline/run_config.h"
 
@@ -109,8 +110,12 @@ json sequence_json(const io::Sequence& sequence, const OdometryResult& result) {
     total.push_back(total_ms(pair.timings));
     ++paths[to_string(pair.pose.path)];
   }
+  const Camera& camera = sequence.camera;
   return {{"id", sequence.id},
           {"source", sequence.source},
+          {"timestamps_from", io::to_string(sequence.stamps_from)},
+          {"camera_from", io::to_string(sequence.camera_from)},
+          {"camera", io::to_string(camera)},
           {"frames", sequence.frames.size()},
           {"frames_used", result.frame_index.size()},
           {"static_fraction", result.static_fraction},
@@ -161,10 +166,33 @@ std::vector<std::size_t> gap_indices(const OdometryResult& result) {
   return gaps;
 }
 
+// Estimates the focal length where the input gives none, and says where the timestamps and
+// the camera came from (with the reader's warnings).
+std::vector<std::string> resolve_inputs(io::Sequence& sequence, const Matcher& matcher) {
+  std::vector<std::string> lines;
+  const std::string who = sequence.source + ": ";
+  static const char* const kHow[] = {"", "frame k at k / F s", "the numbers in the file names",
+                                     "EXIF DateTimeOriginal + SubSecTimeOriginal",
+                                     "the video's presentation times"};  // StampSource order
+  if (sequence.stamps_from != io::StampSource::listed)
+    lines.push_back(who + "timestamps from " + io::to_string(sequence.stamps_from) + " (" +
+                    kHow[static_cast<int>(sequence.stamps_from)] + ")");
+  for (const std::string& warning : sequence.warnings) lines.push_back("warning: " + warning);
+  if (sequence.camera_from == io::CameraSource::unknown) {
+    const CameraEstimate estimate = estimate_camera(sequence, matcher);
+    lines.push_back((estimate.poorly_determined ? "warning: " : "") + who + estimate.line);
+  } else if (sequence.camera_from != io::CameraSource::file)
+    lines.push_back(who + "camera from " + io::to_string(sequence.camera_from) + ": " +
+                    io::to_string(sequence.camera));
+  return lines;
+}
+
 }  // namespace
 
 RunSummary run_to_folder(const RunRequest& request, const std::vector<const PairStage*>& stages) {
-  const std::vector<io::Sequence> sequences = io::read_sequences(request.input, request.read);
+  io::ReadOptions read = request.read;
+  read.allow_unknown_focal = true;  // estimated below, with the run's matcher
+  std::vector<io::Sequence> sequences = io::read_sequences(request.input, read);
   const fs::path dir(request.out_dir);
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -172,6 +200,15 @@ RunSummary run_to_folder(const RunRequest& request, const std::vector<const Pair
 
   RunSummary summary;
   const std::unique_ptr<Matcher> matcher = make_matcher(request.matcher, request.matcher_options);
+  for (io::Sequence& sequence : sequences) {
+    for (const std::string& line : resolve_inputs(sequence, *matcher)) {
+      if (request.on_input_note) request.on_input_note(line);
+    }
+    const std::string name =
+        sequences.size() == 1 ? "camera.json" : "camera_" + sequence.id + ".json";
+    io::write_camera_json((dir / name).string(), sequence.camera);
+    summary.written.push_back((dir / name).string());
+  }
   const json config = run_config_json(request, matcher->weights_file());
   write_json(dir / "config.json", config);
   summary.written.push_back((dir / "config.json").string());

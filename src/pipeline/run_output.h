@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,8 +14,10 @@ namespace matchloc {
 
 // What `matchloc run` does, as a library call: read the input, build the matcher once, run
 // stage 1 on every sequence in it and write OUT/ = trajectory (chosen format), report.json,
-// config.json (everything needed to repeat the run: run_config.h), a plot per sequence and, when
-// the input has ground truth, groundtruth.* in the same format and metrics.json.
+// config.json (everything needed to repeat the run: run_config.h), a plot per sequence, the
+// camera the run used (camera.json, or camera_<id>.json per sequence when there are several;
+// estimated when the input gives no focal length: pipeline/camera_estimation.h) and, when the
+// input has ground truth, groundtruth.* in the same format and metrics.json.
 struct RunRequest {
   std::string input;
   io::ReadOptions read;
@@ -28,6 +31,9 @@ struct RunRequest {
   std::string refiner_model;
   std::string refiner_use = "magnitude";  // stage2/refine's RefinerUse, by name
   bool quiet = false;
+  // Told, one line each as soon as known, where each sequence's timestamps and camera came
+  // from (an estimated focal length included) and the readers' warnings; the CLI prints them.
+  std::function<void(const std::string&)> on_input_note;
 };
 
 struct RunSummary {

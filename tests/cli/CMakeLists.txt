@@ -1,4 +1,4 @@
-matchloc_test(test_cli SOURCES cli_test.cc DEPS opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
+matchloc_test(test_cli SOURCES cli_test.cc DEPS opencv_core opencv_imgcodecs opencv_videoio nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE MATCHLOC_CLI="$<TARGET_FILE:matchloc>")
 add_dependencies(test_cli matchloc)
 if(MATCHLOC_WITH_TORCH)

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 #include <sstream>
 
 #include "support/shared_data.h"
@@ -368,6 +369,107 @@ TEST(Cli, EvalJsonCarriesTheChallengeMetric) {
   const nlohmann::json off = eval_json("pred.txt");
   EXPECT_NEAR(off["challenge"]["translation_m"].get<double>(), 0.25, 1e-9);
   EXPECT_LT(off["challenge"]["rotation_rad"].get<double>(), 1e-12);
+}
+
+// --- inputs without frames.csv: a plain folder of images, a video ------------------------------
+
+// `n` textured images named 0.png ... straight in a folder: no frames.csv, no camera.json.
+fs::path make_plain_folder(const std::string& name, int n = 3) {
+  const fs::path dir = matchloc::testing::temp_dir(name);
+  cv::RNG rng(5);
+  for (int i = 0; i < n; ++i) {
+    cv::Mat image(120, 160, CV_8U);
+    rng.fill(image, cv::RNG::UNIFORM, 0, 255);
+    cv::imwrite((dir / (std::to_string(i) + ".png")).string(), image);
+  }
+  return dir;
+}
+
+TEST(Cli, PlainImageFolderRunsWithFpsAndCameraAndSaysSo) {
+  const fs::path dir = make_plain_folder("cli-plain", 4);
+  const std::string out = (dir / "out").string();
+  const CliResult r = run_cli("run " + dir.string() + " --fps 2 --camera 100,101,80,60 " +
+                              "--no-static-mask -o " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("timestamps from fps"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("camera from flag: 100,101,80,60"), std::string::npos) << r.err;
+  const nlohmann::json camera = nlohmann::json::parse(slurp(fs::path(out) / "camera.json"));
+  EXPECT_EQ(camera["fy"].get<double>(), 101);
+  EXPECT_EQ(camera["width"].get<int>(), 160);
+  const nlohmann::json config = nlohmann::json::parse(slurp(fs::path(out) / "config.json"));
+  EXPECT_EQ(config["read"]["fps"].get<double>(), 2);
+  const nlohmann::json report = nlohmann::json::parse(slurp(fs::path(out) / "report.json"));
+  EXPECT_EQ(report["sequences"][0]["timestamps_from"], "fps");
+  EXPECT_EQ(report["sequences"][0]["camera_from"], "flag");
+  EXPECT_EQ(report["sequences"][0]["pairs"][2]["dt_s"].get<double>(), 0.5);
+  // config.json repeats it, --fps and --camera included.
+  const CliResult again =
+      run_cli("run --config " + out + "/config.json -q -o " + (dir / "again").string());
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(slurp(fs::path(out) / "trajectory.txt"), slurp(dir / "again" / "trajectory.txt"));
+}
+
+TEST(Cli, InputsWithoutImagesTimesOrFocalLengthAreBadInput) {
+  const fs::path dir = matchloc::testing::temp_dir("cli-plain-bad");
+  write_file(dir / "notes/readme.txt", "");
+  expect_bad_input(run_cli("run " + (dir / "notes").string() + " --format images -q -o " +
+                           (dir / "out").string()),
+                   "holds no images");
+  write_file(dir / "broken.mp4", "not a video");
+  expect_bad_input(
+      run_cli("run " + (dir / "broken.mp4").string() + " -q -o " + (dir / "out").string()),
+      (dir / "broken.mp4").string() + ": cannot be opened as a video");
+  // Flat frames: no focal length from any source (nothing to estimate it from).
+  fs::create_directories(dir / "flat");
+  for (int i = 0; i < 3; ++i)
+    cv::imwrite((dir / "flat" / (std::to_string(i) + ".png")).string(),
+                cv::Mat(60, 80, CV_8U, cv::Scalar(100)));
+  expect_bad_input(
+      run_cli("run " + (dir / "flat").string() + " --fps 1 -q -o " + (dir / "out").string()),
+      "no focal length from any source");
+  expect_bad_input(
+      run_cli("run " + (dir / "flat").string() + " --fps 0 -q -o " + (dir / "out").string()),
+      "--fps");
+  expect_bad_input(
+      run_cli("run " + (dir / "flat").string() + " --camera 1,2 -q -o " + (dir / "out").string()),
+      "--camera");
+}
+
+// A video made from KITTI 07's 10 Hz frames 0-159 with OpenCV's VideoWriter (MJPG), run at
+// 1 Hz with the calibration: 16 frames sampled at 0, 1, ... s of the container's times.
+TEST(Cli, VideoRunsAtTheRateGiven) {
+  MATCHLOC_REQUIRE_SHARED("data/kitti/sequences/07/image_0/000159.png");
+  const fs::path dir = matchloc::testing::temp_dir("cli-video");
+  const fs::path video = dir / "drive.avi";
+  {
+    cv::VideoWriter writer(video.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10.0,
+                           cv::Size(1226, 370), false);
+    ASSERT_TRUE(writer.isOpened());
+    for (int k = 0; k < 160; ++k) {
+      char name[16];
+      std::snprintf(name, sizeof name, "%06d.png", k);
+      writer.write(cv::imread(
+          matchloc::testing::shared_path(std::string("data/kitti/sequences/07/image_0/") + name)
+              .string(),
+          cv::IMREAD_GRAYSCALE));
+    }
+  }
+  const std::string out = (dir / "out").string();
+  const CliResult r = run_cli(
+      "run " + video.string() + " --fps 1 --camera 707.0912,707.0912,601.8873,183.1104 -o " + out,
+      "TMPDIR=" + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("timestamps from container"), std::string::npos) << r.err;
+  const nlohmann::json report = nlohmann::json::parse(slurp(fs::path(out) / "report.json"));
+  const nlohmann::json& pairs = report["sequences"][0]["pairs"];
+  ASSERT_EQ(pairs.size(), 15u);
+  int essential = 0;
+  for (const nlohmann::json& pair : pairs) {
+    EXPECT_NEAR(pair["dt_s"].get<double>(), 1.0, 1e-3);
+    essential += pair["path"] == "essential";
+  }
+  EXPECT_GE(essential, 14) << "MJPG frames of a drive at 1 Hz still match";
+  EXPECT_EQ(pairs[1]["from"], "000010.png");
 }
 
 }  // namespace

@@ -40,7 +40,11 @@ void write_image(const fs::path& file, int width = kWidth, int height = kHeight)
 
 std::vector<Sequence> read(const fs::path& path, int every = 1, int phase = 0,
                            InputFormat format = InputFormat::automatic) {
-  return read_sequences(path.string(), {format, every, phase, {}});
+  ReadOptions options;
+  options.format = format;
+  options.every = every;
+  options.phase = phase;
+  return read_sequences(path.string(), options);
 }
 
 // File contents and a part of the InputError message that reading them must raise.

@@ -1,0 +1,33 @@
+// pipeline: the camera of a sequence whose input gives no focal length (a plain folder of
+// images, a video): the first pairs matched and handed to pose/focal_estimation.h.
+#pragma once
+
+#include <string>
+
+#include "io/sequence.h"
+#include "pose/focal_estimation.h"
+
+namespace matchloc {
+
+struct CameraEstimationOptions {
+  // Consecutive pairs (of the frames the run keeps) matched from the first on: enough for the
+  // turns that carry the focal length, few enough to cost seconds.
+  std::size_t pairs = 10;
+  FocalEstimationOptions focal;
+  void validate() const;  // throws InputError naming the option
+};
+
+struct CameraEstimate {
+  std::string line;  // what was found, for the user
+  // The pairs barely tell focal lengths apart or the estimate is at an end of the range: the
+  // line says so and the caller should show it as a warning.
+  bool poorly_determined = false;
+};
+
+// Sets sequence.camera's fx = fy and principal point to the estimate (no distortion) and
+// camera_from to estimated. Throws InputError naming the sequence when no pair
+// can be used ("no focal length from any source").
+CameraEstimate estimate_camera(io::Sequence& sequence, const Matcher& matcher,
+                               const CameraEstimationOptions& options = {});
+
+}  // namespace matchloc

@@ -1,0 +1,64 @@
+#include "pipeline/camera_estimation.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "matchers/factory.h"
+#include "support/input_error.h"
+#include "support/shared_data.h"
+
+namespace matchloc {
+namespace {
+
+// KITTI 07 at 1 Hz (frames 0, 10, ..., 100: the first ten pairs, through its first turn) with
+// sift: the focal length within 5 % of the calibration (calib.txt P0: 707.0912 px; the
+// principal point at the centre, 10 px right of the calibrated one, makes it 3 % long).
+TEST(CameraEstimation, KittiFirstPairsGiveTheCalibratedFocalLength) {
+  MATCHLOC_REQUIRE_SHARED("data/kitti/sequences/07/image_0/000100.png");
+  io::Sequence sequence;
+  sequence.source = "kitti07";
+  for (int k = 0; k <= 100; k += 10) {
+    char name[16];
+    std::snprintf(name, sizeof name, "%06d.png", k);
+    sequence.frames.push_back(
+        {k / 10.0,
+         testing::shared_path(std::string("data/kitti/sequences/07/image_0/") + name).string(),
+         name});
+  }
+  sequence.camera.width = 1226;
+  sequence.camera.height = 370;
+  sequence.camera.cx = 612.5;
+  sequence.camera.cy = 184.5;
+  sequence.camera_from = io::CameraSource::unknown;
+  const std::unique_ptr<Matcher> sift = make_matcher("sift", {});
+  const CameraEstimate estimate = estimate_camera(sequence, *sift);
+  const std::string& line = estimate.line;
+  EXPECT_EQ(sequence.camera_from, io::CameraSource::estimated);
+  EXPECT_NEAR(sequence.camera.fx / 707.0912, 1.0, 0.05) << line;
+  EXPECT_EQ(sequence.camera.cx, 612.5);
+  EXPECT_EQ(sequence.camera.fy, sequence.camera.fx);
+  EXPECT_NE(line.find("10 pairs"), std::string::npos) << line;
+  EXPECT_FALSE(estimate.poorly_determined) << line;
+}
+
+// Frames with nothing to match: "no focal length from any source", naming the sequence.
+TEST(CameraEstimation, FeaturelessFramesAreAnInputError) {
+  const auto dir = testing::temp_dir("camera-estimation-flat");
+  io::Sequence sequence;
+  sequence.source = (dir / "flat").string();
+  for (int k = 0; k < 3; ++k) {
+    const std::string file = (dir / (std::to_string(k) + ".png")).string();
+    cv::imwrite(file, cv::Mat(48, 64, CV_8UC1, cv::Scalar(90)));
+    sequence.frames.push_back({1.0 * k, file, std::to_string(k) + ".png"});
+  }
+  sequence.camera.width = 64;
+  sequence.camera.height = 48;
+  sequence.camera_from = io::CameraSource::unknown;
+  const std::unique_ptr<Matcher> sift = make_matcher("sift", {});
+  testing::expect_input_error([&] { estimate_camera(sequence, *sift); },
+                              {sequence.source, "no focal length from any source"});
+}
+
+}  // namespace
+}  // namespace matchloc
