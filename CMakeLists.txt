@@ -17,6 +17,7 @@ set(MATCHLOC_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "The 
 
 include(cmake/Warnings.cmake)
 include(cmake/Sanitizers.cmake)
+include(cmake/Fuzzing.cmake)
 
 # Eigen::all and index-list slicing (pose/) came with Eigen 3.4.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -52,4 +53,8 @@ endif()
 if(MATCHLOC_BUILD_BENCHMARKS)
   find_package(benchmark QUIET)
   add_subdirectory(bench)
+endif()
+
+if(MATCHLOC_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

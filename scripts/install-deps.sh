@@ -15,6 +15,8 @@ packages=(
   libtorch-dev libopenblas0-pthread
   # tools/convert_weights.py turns official .pth/.ckpt checkpoints into safetensors.
   python3-torch python3-numpy
+  # fuzz/run.sh (.ci/run): clang with libFuzzer and the sanitizers' runtimes.
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -17,7 +17,8 @@ fs::path find_aisg_image(const fs::path& dir, const std::string& trajectory, con
   const std::vector<fs::path> candidates = {dir / frame.name, dir / "images" / frame.name,
                                             dir / trajectory / frame.name};
   for (const auto& candidate : candidates) {
-    if (fs::is_regular_file(candidate)) return candidate;
+    std::error_code error;  // a name too long for the file system is a missing image too
+    if (fs::is_regular_file(candidate, error)) return candidate;
   }
   throw InputError(candidates.front().string(),
                    "image of frame '" + frame.name + "' of trajectory " + trajectory +

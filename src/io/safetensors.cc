@@ -114,10 +114,6 @@ SafetensorsFile::SafetensorsFile(const std::string& path) : path_(path) {
     tensor.dtype = entry["dtype"].get<std::string>();
     const std::size_t element_size = dtype_size(tensor.dtype);
     if (element_size == 0) throw InputError(path, what + "unsupported dtype " + tensor.dtype);
-    for (const auto& extent : entry["shape"]) {
-      if (!extent.is_number_unsigned()) throw InputError(path, what + "shape has a bad extent");
-      tensor.shape.push_back(extent.get<int64_t>());
-    }
     for (const auto& offset : entry["data_offsets"])
       if (!offset.is_number_unsigned())
         throw InputError(path, what + "data_offsets are not offsets");
@@ -127,8 +123,22 @@ SafetensorsFile::SafetensorsFile(const std::string& path) : path_(path) {
       throw InputError(path, what + "data [" + std::to_string(tensor.begin) + ", " +
                                  std::to_string(tensor.end) + ") lies outside the " +
                                  std::to_string(data_size) + " data bytes (truncated file?)");
-    if (tensor.end - tensor.begin !=
-        static_cast<std::size_t>(tensor.element_count()) * element_size)
+    // Bounding the nonzero extents' product by the elements of the data range keeps every
+    // product of extents (here, element_count, the readers' sizes) from overflowing.
+    const std::size_t range_elements = (tensor.end - tensor.begin) / element_size;
+    std::size_t nonzero_count = 1;
+    bool empty = false;
+    for (const auto& extent : entry["shape"]) {
+      if (!extent.is_number_unsigned()) throw InputError(path, what + "shape has a bad extent");
+      const auto value = extent.get<std::uint64_t>();
+      if (value != 0 && value > range_elements / nonzero_count)
+        throw InputError(path, what + "data size does not match its shape " +
+                                   entry["shape"].dump() + " and dtype");
+      if (value != 0) nonzero_count *= value;
+      empty = empty || value == 0;
+      tensor.shape.push_back(static_cast<int64_t>(value));
+    }
+    if (tensor.end - tensor.begin != (empty ? 0 : nonzero_count) * element_size)
       throw InputError(path, what + "data size does not match its shape and dtype");
     if (tensor.dtype == "I8") {
       const auto exponent = metadata_.find("exp2." + name);

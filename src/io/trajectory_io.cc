@@ -84,6 +84,11 @@ Trajectory read_tum(const std::vector<TextLine>& lines, const std::string& path,
   for (const TextLine& line : lines) {
     const auto v = parse_numbers<8>(line, path, "TUM: timestamp tx ty tz qx qy qz qw");
     const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
+    // A norm past the largest double would normalise the quaternion to zero and the rotation,
+    // silently, to the identity.
+    if (!std::isfinite(q.norm())) {
+      throw InputError(path, line_prefix(line.number) + "the quaternion is too large to normalise");
+    }
     if (!(q.norm() > 1e-12)) {
       throw InputError(path, line_prefix(line.number) + "the quaternion is zero");
     }

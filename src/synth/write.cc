@@ -1,4 +1,7 @@
 // Writing a synthetic sequence to disk, and reading back its depth and flow files.
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -95,6 +98,23 @@ cv::Mat read_depth(const std::string& path) {
 
 cv::Mat read_flow(const std::string& path) {
   require_regular_file(path);
+  // OpenCV allocates the size the header gives before it reads a value: check the header
+  // against the file's length first, so that a corrupt one cannot ask for gigabytes.
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  const auto length = static_cast<std::uint64_t>(std::max<std::streamoff>(in.tellg(), 0));
+  char magic[4] = {};
+  std::int32_t size[2] = {0, 0};  // width, height
+  in.seekg(0);
+  in.read(magic, sizeof(magic));
+  in.read(reinterpret_cast<char*>(size), sizeof(size));
+  if (!in || std::memcmp(magic, "PIEH", sizeof(magic)) != 0)
+    throw InputError(path, "not a Middlebury .flo file (bad magic or too short)");
+  if (size[0] <= 0 || size[1] <= 0 ||
+      length < 12 + 8 * static_cast<std::uint64_t>(size[0]) * static_cast<std::uint64_t>(size[1])) {
+    throw InputError(path, "a .flo header of " + std::to_string(size[0]) + "x" +
+                               std::to_string(size[1]) + " pixels in a file of " +
+                               std::to_string(length) + " bytes (truncated or corrupt)");
+  }
   cv::Mat flow;
   try {
     flow = cv::readOpticalFlow(path);

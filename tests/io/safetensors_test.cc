@@ -96,6 +96,23 @@ TEST(Safetensors, RejectsBrokenFiles) {
       {"__metadata__", {{"exp2.q", "half"}}},
       {"q", {{"dtype", "I8"}, {"shape", {1}}, {"data_offsets", {0, 1}}}}};
   expect_rejected(write_file("exponent", bad_exponent, "x"), "exponent 'half'");
+  // Inputs that crashed fuzz/safetensors_fuzzer.cc: extents whose element count overflows
+  // (undefined behaviour) or, times the dtype's size, wraps to the range's 0 bytes, which the
+  // reader took for a match (then read_floats asked for 2^62 floats).
+  const auto empty_range = [&](std::initializer_list<uint64_t> shape) {
+    nlohmann::json header = good;
+    header["w"]["shape"] = shape;
+    header["w"]["data_offsets"] = {0, 0};
+    return header;
+  };
+  expect_rejected(
+      write_file("overflowing", empty_range({uint64_t{1} << 32, uint64_t{1} << 32}), four_floats),
+      "does not match its shape");
+  expect_rejected(write_file("wrapping", empty_range({uint64_t{1} << 62}), four_floats),
+                  "does not match its shape");
+  expect_rejected(write_file("empty-but-huge",
+                             empty_range({uint64_t{1} << 40, uint64_t{1} << 40, 0}), four_floats),
+                  "does not match its shape");
   expect_rejected((temp_dir("safetensors-missing") / "none.safetensors").string(), "cannot open");
   const auto tiny = (temp_dir("safetensors-tiny") / "tiny.safetensors").string();
   std::ofstream(tiny) << "abc";

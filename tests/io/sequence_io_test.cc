@@ -593,6 +593,8 @@ TEST(AisgFormat, RejectsBadInput) {
         "z.png: image of frame 'z.png' of trajectory 1 is missing (also looked in images/ and 1/)"},
        {header + "x.png,1,0.5\nx.png,2,0.1\nx.png,1,0.5\n", "test.csv:4: duplicate timestamp 0.5"},
        {header + "x.png,1,\n", "test.csv:2: frame 'x.png' has no timestamp"},
+       // Found by fuzz_aisg_csv: a name too long for the file system threw filesystem_error.
+       {header + std::string(300, 'n') + ".png,1,0.5\n", "is missing (also looked in images/"},
        {header + "x.png,,1\n", "test.csv:2: row without a Filename or TrajectoryId"},
        {"Filename,Timestamp\nx.png,1\n", "the header has no 'TrajectoryId' column"},
        {header, "test.csv: lists no frames"},

@@ -213,6 +213,7 @@ TEST(TrajectoryIoBadInput, NamesTheLineAndTheProblem) {
       {good + "0.5 0 0 0 0 0 0 1\n", "line 2: timestamp 0.5 comes before timestamp 1 of line 1"},
       {good + good, "line 2: timestamp 1 repeats"},
       {good + "2 0 0 0 0 0 0 0\n", "line 2: the quaternion is zero"},
+      {good + "2 0 0 0 0 0 1e200 1\n", "line 2: the quaternion is too large to normalise"},
       {"1 2 3\n", "line 1: cannot tell the format from 3 columns"},
   };
   for (const Case& c : cases) {

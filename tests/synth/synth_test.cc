@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "io/sequence.h"
+#include "support/input_error.h"
 #include "support/shared_data.h"
 
 namespace matchloc::synth {
@@ -441,6 +442,23 @@ TEST(WriteSequence, ReportsBadInput) {
   EXPECT_THROW(read_depth(file.string()), InputError);
   EXPECT_THROW(read_flow((dir / "missing.flo").string()), InputError);
   EXPECT_THROW(read_flow(file.string()), InputError);
+  fs::remove_all(dir);
+}
+
+// The input that crashed fuzz/flo_fuzzer.cc: a header of 2 x 352516432 pixels in a 13-byte file,
+// for which OpenCV's reader asked for 5.6 GB before reading a value.
+TEST(ReadFlow, RefusesAHeaderLargerThanTheFile) {
+  const fs::path dir = matchloc::testing::temp_dir("synth-flo");
+  const std::string huge = (dir / "huge.flo").string();
+  std::ofstream(huge, std::ios::binary) << std::string("PIEH\x02\0\0\0\x50\xf9\x02\x15\x50", 13);
+  matchloc::testing::expect_input_error([&] { read_flow(huge); },
+                                        {huge, "2x352516432 pixels in a file of 13 bytes"});
+  // One pixel short of its 2x1 header.
+  const std::string truncated = (dir / "truncated.flo").string();
+  std::ofstream(truncated, std::ios::binary)
+      << std::string("PIEH\x02\0\0\0\x01\0\0\0\0\0\0\0\0\0\0\0", 20);
+  matchloc::testing::expect_input_error([&] { read_flow(truncated); },
+                                        {truncated, "truncated or corrupt"});
   fs::remove_all(dir);
 }
 
