@@ -1,8 +1,10 @@
 #include "pipeline/odometry.h"
 
 #include <chrono>
+#include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 
 #include "core/error.h"
 #include "io/image.h"
@@ -49,15 +51,7 @@ cv::Mat detect_mask_from_samples(const io::Sequence& sequence, const cv::Size& s
 
 cv::Mat build_mask(const io::Sequence& sequence, const cv::Size& size, const MaskOptions& options,
                    double& static_fraction) {
-  cv::Mat mask(size, CV_8U, cv::Scalar(255));
-  if (!options.mask_path.empty()) mask &= load_manual_mask(options.mask_path, size);
-  if (options.crop) {
-    const cv::Rect inside = *options.crop & cv::Rect(cv::Point(), size);
-    if (inside.area() == 0) throw InputError("--crop", "the crop rectangle lies outside the image");
-    cv::Mat cropped(size, CV_8U, cv::Scalar(0));
-    cropped(inside).setTo(255);
-    mask &= cropped;
-  }
+  cv::Mat mask = manual_mask(options, size);
   static_fraction = 0;
   if (options.detect_static_regions) {
     const cv::Mat dynamic = detect_mask_from_samples(sequence, size);
@@ -76,7 +70,8 @@ struct DecodedFrame {
 
 // Decodes the next usable frame at or after `next`, warning about and skipping unreadable ones.
 std::optional<DecodedFrame> decode_next(const io::Sequence& sequence, std::size_t& next,
-                                        const cv::Size& expected, OdometryResult& result) {
+                                        const cv::Size& expected,
+                                        std::vector<std::string>& warnings) {
   for (; next < sequence.frames.size(); ++next) {
     const io::Frame& frame = sequence.frames[next];
     const auto start = Clock::now();
@@ -90,13 +85,26 @@ std::optional<DecodedFrame> decode_next(const io::Sequence& sequence, std::size_
       }
       return DecodedFrame{next++, std::move(gray), ms_since(start)};
     } catch (const InputError& e) {
-      result.warnings.push_back(std::string(e.what()) + " (frame skipped)");
+      warnings.push_back(std::string(e.what()) + " (frame skipped)");
     }
   }
   return std::nullopt;
 }
 
 }  // namespace
+
+cv::Mat manual_mask(const MaskOptions& options, const cv::Size& size) {
+  cv::Mat mask(size, CV_8U, cv::Scalar(255));
+  if (!options.mask_path.empty()) mask &= load_manual_mask(options.mask_path, size);
+  if (options.crop) {
+    const cv::Rect inside = *options.crop & cv::Rect(cv::Point(), size);
+    if (inside.area() == 0) throw InputError("--crop", "the crop rectangle lies outside the image");
+    cv::Mat cropped(size, CV_8U, cv::Scalar(0));
+    cropped(inside).setTo(255);
+    mask &= cropped;
+  }
+  return mask;
+}
 
 void OdometryOptions::validate() const {
   two_view.validate();
@@ -107,6 +115,137 @@ void OdometryOptions::validate() const {
   if (window_frames < 2) throw InputError("--window", "the window holds at least 2 frames");
 }
 
+namespace {
+
+std::optional<ScaleStage> make_scale_stage(const OdometryOptions& options, const Camera& camera,
+                                           const std::string& source, OdometryResult& result) {
+  const ScaleSource scale_source = options.heuristics.scale_source;
+  const bool scaled = scale_source == ScaleSource::ground || scale_source == ScaleSource::automatic;
+  const std::optional<CameraMount> mount = options.mount ? options.mount : camera.mount;
+  if (scaled && mount) return ScaleStage(scale_source, *mount, options.scale);
+  if (scale_source == ScaleSource::ground) {
+    throw InputError(source,
+                     "the ground scale source needs the camera's height: give --camera-height or "
+                     "a \"mount\" in camera.json");
+  }
+  if (scaled) {
+    result.warnings.push_back(source +
+                              ": no camera height known (--camera-height), so the automatic "
+                              "scale falls back to the speed or the constant");
+  }
+  return std::nullopt;
+}
+
+std::size_t window_capacity(const OdometryOptions& options, bool solved_window) {
+  return solved_window ? std::max(options.window_frames, options.scale.window_frames)
+                       : options.window_frames;
+}
+
+}  // namespace
+
+OdometryStream::OdometryStream(const Camera& camera, const Matcher& matcher,
+                               const OdometryOptions& options, std::vector<const PairStage*> stages,
+                               cv::Mat mask, std::string source)
+    : camera_(camera),
+      matcher_(matcher),
+      options_((options.validate(), options)),  // validated before any member reads it
+      stages_(std::move(stages)),
+      mask_(std::move(mask)),
+      source_(std::move(source)),
+      heuristics_(options.heuristics),
+      scale_(make_scale_stage(options, camera, source_, result_)),
+      solved_window_(scale_ && options.heuristics.scale_source == ScaleSource::automatic),
+      window_(window_capacity(options, solved_window_)) {}
+
+Pose OdometryStream::add(cv::Mat gray, double timestamp, std::size_t index, double decode_ms) {
+  if (finished_) throw std::logic_error("OdometryStream::add after finish");
+  if (gray.empty() || gray.type() != CV_8UC1)
+    throw InputError(source_, "a frame must be a non-empty 8-bit grayscale image");
+  if (!std::isfinite(timestamp))
+    throw InputError(source_, "frame " + std::to_string(index) + " has no finite timestamp");
+  const auto size_text = [](const cv::Size& s) {
+    return std::to_string(s.width) + "x" + std::to_string(s.height);
+  };
+  if (window_.frames().empty()) {
+    if (camera_.width > 0 && (camera_.width != gray.cols || camera_.height != gray.rows)) {
+      throw InputError(source_, "calibration is for " + size_text({camera_.width, camera_.height}) +
+                                    " images but the frames are " + size_text(gray.size()));
+    }
+    if (!mask_.empty() && mask_.size() != gray.size()) {
+      throw InputError(source_, "the mask is " + size_text(mask_.size()) + " but the frames are " +
+                                    size_text(gray.size()));
+    }
+    result_.trajectory.id = source_;
+    window_.start({index, timestamp, gray, matcher_.prepare(gray, mask_)});
+    stamps_.push_back(timestamp);
+    result_.frame_index.push_back(index);
+    return Pose::identity();
+  }
+  const WindowFrame& previous = window_.frames().back();
+  if (gray.size() != previous.gray.size()) {
+    throw InputError(source_, "frame " + std::to_string(index) + " is " + size_text(gray.size()) +
+                                  ", the earlier frames are " + size_text(previous.gray.size()));
+  }
+  if (!(index > previous.index)) {
+    throw InputError(source_, "frame " + std::to_string(index) + " does not come after frame " +
+                                  std::to_string(previous.index));
+  }
+  WindowPair pair;
+  PairReport& report = pair.report;
+  report.from = previous.index;
+  report.to = index;
+  report.dt = timestamp - previous.timestamp;
+  report.gap = report.dt > options_.gap_threshold_s || report.to != report.from + 1;
+  report.timings.decode_ms = decode_ms;
+
+  auto start = Clock::now();
+  std::shared_ptr<const FrameFeatures> features = matcher_.prepare(gray, mask_);
+  report.timings.features_ms = ms_since(start);
+  start = Clock::now();
+  pair.matches = matcher_.match(*previous.features, *features);
+  report.timings.match_ms = ms_since(start);
+  start = Clock::now();
+  report.two_view = estimate_two_view(pair.matches, camera_, options_.two_view);
+  report.timings.estimate_ms = ms_since(start);
+
+  std::optional<PairReport> done =
+      window_.push({index, timestamp, std::move(gray), std::move(features)}, std::move(pair));
+  if (done) result_.pairs.push_back(std::move(*done));
+  start = Clock::now();
+  heuristics_.process(window_, camera_);
+  if (scale_) scale_->process(window_, camera_);
+  for (const PairStage* stage : stages_) stage->process(window_, camera_);
+  window_.pairs().back().report.timings.stages_ms = ms_since(start);
+
+  stamps_.push_back(timestamp);
+  result_.frame_index.push_back(index);
+  return poses().back();
+}
+
+std::vector<Pose> OdometryStream::relative_poses() const {
+  std::vector<Pose> next_from_prev;
+  for (const PairReport& pair : result_.pairs) next_from_prev.push_back(pair.pose.pose);
+  for (const WindowPair& pair : window_.pairs()) next_from_prev.push_back(pair.report.pose.pose);
+  return next_from_prev;
+}
+
+std::vector<Pose> OdometryStream::poses() const {
+  if (stamps_.empty()) return {};
+  return compose_relative(relative_poses());
+}
+
+OdometryResult OdometryStream::finish() {
+  if (finished_) throw std::logic_error("OdometryStream::finish twice");
+  finished_ = true;
+  for (PairReport& report : window_.drain()) result_.pairs.push_back(std::move(report));
+  if (solved_window_ && options_.scale.whole_sequence && stages_.empty())
+    solve_sequence_scales(result_.pairs, options_.scale);
+  if (result_.pairs.empty()) throw InputError(source_, "fewer than two frames could be decoded");
+  result_.trajectory.poses = compose_relative(relative_poses());
+  result_.trajectory.stamps = stamps_;
+  return std::move(result_);
+}
+
 OdometryResult run_odometry(const io::Sequence& sequence, const Matcher& matcher,
                             const OdometryOptions& options,
                             const std::vector<const PairStage*>& stages) {
@@ -115,95 +254,28 @@ OdometryResult run_odometry(const io::Sequence& sequence, const Matcher& matcher
     throw InputError(sequence.source, "a sequence needs at least two frames, it has " +
                                           std::to_string(sequence.frames.size()));
   }
-  const HeuristicStage heuristics(options.heuristics);
-  OdometryResult result;
-  const ScaleSource source = options.heuristics.scale_source;
-  const bool scaled = source == ScaleSource::ground || source == ScaleSource::automatic;
-  const std::optional<CameraMount> mount = options.mount ? options.mount : sequence.camera.mount;
-  std::optional<ScaleStage> scale;
-  if (scaled && mount) {
-    scale.emplace(source, *mount, options.scale);
-  } else if (source == ScaleSource::ground) {
-    throw InputError(sequence.source,
-                     "the ground scale source needs the camera's height: give --camera-height or "
-                     "a \"mount\" in camera.json");
-  } else if (scaled) {
-    result.warnings.push_back(sequence.source +
-                              ": no camera height known (--camera-height), so the automatic "
-                              "scale falls back to the speed or the constant");
-  }
-
-  result.trajectory.id = sequence.id;
+  std::vector<std::string> warnings;
   std::size_t next = 0;
-  std::optional<DecodedFrame> first = decode_next(sequence, next, {}, result);
+  std::optional<DecodedFrame> first = decode_next(sequence, next, {}, warnings);
   if (!first) throw InputError(sequence.source, "no frame could be decoded");
   const cv::Size size = first->gray.size();
-  if (sequence.camera.width > 0 &&
-      (sequence.camera.width != size.width || sequence.camera.height != size.height)) {
-    throw InputError(sequence.source,
-                     "calibration is for " + std::to_string(sequence.camera.width) + "x" +
-                         std::to_string(sequence.camera.height) + " images but the frames are " +
-                         std::to_string(size.width) + "x" + std::to_string(size.height));
-  }
-  const cv::Mat mask = build_mask(sequence, size, options.mask, result.static_fraction);
-
-  const bool solved_window = scale && source == ScaleSource::automatic;
-  FrameWindow window(solved_window ? std::max(options.window_frames, options.scale.window_frames)
-                                   : options.window_frames);
-  const auto frame_of = [&](DecodedFrame&& decoded, std::shared_ptr<const FrameFeatures> f) {
-    return WindowFrame{decoded.index, sequence.frames[decoded.index].timestamp,
-                       std::move(decoded.gray), std::move(f)};
-  };
-  std::shared_ptr<const FrameFeatures> first_features = matcher.prepare(first->gray, mask);
-  window.start(frame_of(std::move(*first), std::move(first_features)));
-  result.frame_index.push_back(window.frames().back().index);
+  double static_fraction = 0;
+  cv::Mat mask = build_mask(sequence, size, options.mask, static_fraction);
+  OdometryStream stream(sequence.camera, matcher, options, stages, std::move(mask),
+                        sequence.source);
   const std::size_t total_pairs = sequence.frames.size() - 1;
-
-  while (std::optional<DecodedFrame> current = decode_next(sequence, next, size, result)) {
-    const WindowFrame& previous = window.frames().back();
-    WindowPair pair;
-    PairReport& report = pair.report;
-    report.from = previous.index;
-    report.to = current->index;
-    report.dt = sequence.frames[report.to].timestamp - sequence.frames[report.from].timestamp;
-    report.gap = report.dt > options.gap_threshold_s || report.to != report.from + 1;
-    report.timings.decode_ms = current->decode_ms;
-
-    auto start = Clock::now();
-    std::shared_ptr<const FrameFeatures> features = matcher.prepare(current->gray, mask);
-    report.timings.features_ms = ms_since(start);
-    start = Clock::now();
-    pair.matches = matcher.match(*previous.features, *features);
-    report.timings.match_ms = ms_since(start);
-    start = Clock::now();
-    report.two_view = estimate_two_view(pair.matches, sequence.camera, options.two_view);
-    report.timings.estimate_ms = ms_since(start);
-
-    std::optional<PairReport> done =
-        window.push(frame_of(std::move(*current), std::move(features)), std::move(pair));
-    if (done) result.pairs.push_back(std::move(*done));
-    start = Clock::now();
-    heuristics.process(window, sequence.camera);
-    if (scale) scale->process(window, sequence.camera);
-    for (const PairStage* stage : stages) stage->process(window, sequence.camera);
-    window.pairs().back().report.timings.stages_ms = ms_since(start);
-
-    result.frame_index.push_back(window.frames().back().index);
-    if (options.on_progress) options.on_progress(window.frames().back().index, total_pairs);
+  for (std::optional<DecodedFrame> frame = std::move(first); frame;
+       frame = decode_next(sequence, next, size, warnings)) {
+    stream.add(std::move(frame->gray), sequence.frames[frame->index].timestamp, frame->index,
+               frame->decode_ms);
+    if (stream.frames() > 1 && options.on_progress) options.on_progress(frame->index, total_pairs);
   }
-  for (PairReport& report : window.drain()) result.pairs.push_back(std::move(report));
-  if (solved_window && options.scale.whole_sequence && stages.empty())
-    solve_sequence_scales(result.pairs, options.scale);
-  if (result.pairs.empty())
-    throw InputError(sequence.source, "fewer than two frames could be decoded");
-
-  std::vector<Pose> next_from_prev;
-  for (const PairReport& pair : result.pairs) next_from_prev.push_back(pair.pose.pose);
-  result.trajectory.poses = compose_relative(next_from_prev);
-  for (std::size_t i : result.frame_index) {
-    result.trajectory.stamps.push_back(sequence.frames[i].timestamp);
+  OdometryResult result = stream.finish();
+  result.trajectory.id = sequence.id;
+  result.static_fraction = static_fraction;
+  result.warnings.insert(result.warnings.end(), warnings.begin(), warnings.end());
+  for (std::size_t i : result.frame_index)
     result.trajectory.names.push_back(sequence.frames[i].name);
-  }
   return result;
 }
 

@@ -1,5 +1,6 @@
-// pipeline: the frame loop of stage 1. Decodes each frame once, masks static regions, prepares
-// matcher features once per frame, estimates each consecutive pair and composes the trajectory.
+// pipeline: stage 1, frame by frame (OdometryStream) and over a sequence (run_odometry): each
+// frame decoded and prepared once, static regions masked, each consecutive pair estimated, given
+// its pose by the stages after it, and the trajectory composed.
 #pragma once
 
 #include <functional>
@@ -23,6 +24,11 @@ struct MaskOptions {
   std::string mask_path;         // manual mask: non-zero where features are allowed
   std::optional<cv::Rect> crop;  // features only inside this rectangle (pixel coordinates kept)
 };
+
+// The mask of the manual mask file and the crop alone (the static regions need frames from the
+// whole sequence: run_odometry adds them): non-zero where features may be found. InputError for
+// a mask file that cannot be read or is of another size, and for a crop outside the image.
+cv::Mat manual_mask(const MaskOptions& options, const cv::Size& size);
 
 struct OdometryOptions {
   TwoViewOptions two_view;
@@ -50,15 +56,64 @@ struct OdometryResult {
   double static_fraction = 0;         // share of the image masked as static
 };
 
-// Stage 1 over a sequence with a matcher built once by the caller (weights are loaded once per
-// process, not per sequence): each new frame is decoded and prepared once, matched against the
-// previous one, measured (pose/two_view.h), then given its pose by the heuristics and by the
+// Stage 1 frame by frame, for frames that arrive one at a time (the Python module's
+// Odometry.add) and for run_odometry, which feeds it a sequence's frames: one code path, so that
+// a stream gives exactly a batch run's poses. Each new frame is prepared once, matched against
+// the previous one, measured (pose/two_view.h), then given its pose by the heuristics, by the
 // scale stage where the scale source asks for it, and by the `stages`, in their order, over a
-// window of options.window_frames frames. With the automatic scale source and no `stages`, the
-// lengths are solved once more over the whole sequence at its end (ScaleOptions::whole_sequence).
-// Throws InputError when the sequence has fewer than two frames, the mask file is unusable, the
-// ground scale source has no camera mount, or no two frames can be decoded; a single unreadable
-// frame is skipped with a warning.
+// window of options.window_frames frames. The matcher and the stages must outlive the stream.
+class OdometryStream {
+ public:
+  // `mask`: non-zero where features may be found, the frames' size (empty: everywhere); the
+  // static regions need frames from the whole sequence, so a stream is given them. `source`
+  // names the input in errors and warnings. Throws InputError for invalid options, a mask or
+  // a camera of another size than the frames (checked at the first), and for the ground scale
+  // source without a camera mount (options.mount, else camera.mount).
+  OdometryStream(const Camera& camera, const Matcher& matcher, const OdometryOptions& options,
+                 std::vector<const PairStage*> stages = {}, cv::Mat mask = {},
+                 std::string source = "stream");
+
+  // The next frame (8-bit gray, kept while it is in the window: not copied), its timestamp and
+  // its index in the input (a skipped index marks the pair as a gap), with the time it took to
+  // decode. Returns its world_from_camera pose as known now: later frames may still amend it
+  // while it is in the window. InputError for an empty or non-gray image, one of another size
+  // than the first, an index that does not increase or a timestamp that is not finite.
+  Pose add(cv::Mat gray, double timestamp, std::size_t index, double decode_ms = 0);
+
+  std::size_t frames() const { return stamps_.size(); }
+  // Every frame's world_from_camera pose as known now (world = the first frame's camera).
+  std::vector<Pose> poses() const;
+  // Ends the stream: the pairs still in the window leave it and, with the automatic scale and
+  // no `stages`, the lengths are solved once more over all of them (ScaleOptions::
+  // whole_sequence). The trajectory has stamps, no names. InputError with fewer than two
+  // frames. The stream takes no frames after this.
+  OdometryResult finish();
+
+ private:
+  // The relative poses of every pair so far: those that left the window, then those in it.
+  std::vector<Pose> relative_poses() const;
+
+  const Camera camera_;
+  const Matcher& matcher_;
+  const OdometryOptions options_;
+  const std::vector<const PairStage*> stages_;
+  const cv::Mat mask_;
+  const std::string source_;
+  const HeuristicStage heuristics_;
+  std::optional<ScaleStage> scale_;
+  bool solved_window_ = false;  // the automatic scale, solved over its window
+  FrameWindow window_;
+  OdometryResult result_;  // the pairs that left the window, the warnings
+  std::vector<double> stamps_;
+  bool finished_ = false;
+};
+
+// Stage 1 over a sequence with a matcher built once by the caller (weights are loaded once per
+// process, not per sequence): decodes each frame once and feeds it to an OdometryStream, with the
+// mask of the static regions detected over frames sampled across the sequence. Throws
+// InputError when the sequence has fewer than two frames, the mask file is unusable, the ground
+// scale source has no camera mount, or no two frames can be decoded; a single unreadable frame
+// is skipped with a warning.
 OdometryResult run_odometry(const io::Sequence& sequence, const Matcher& matcher,
                             const OdometryOptions& options,
                             const std::vector<const PairStage*>& stages = {});

@@ -1,10 +1,15 @@
-// Stage 1 end to end: the synthetic sequence and KITTI 07 at 1 Hz, rotation error under bounds.
+// Stage 1 end to end: the synthetic sequence and KITTI 07 at 1 Hz, rotation error under bounds;
+// frame by frame as in batch.
 #include "pipeline/odometry.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <memory>
+
 #include "core/error.h"
 #include "eval/metrics.h"
+#include "io/image.h"
 #include "io/sequence.h"
 #include "matchers/factory.h"
 #include "pipeline/run_output.h"
@@ -129,6 +134,50 @@ TEST(Odometry, Kitti07GroundPlaneScaleWithoutASpeed) {
   options.heuristics.scale_source = ScaleSource::ground;  // needs a mount, from somewhere
   options.mount.reset();
   EXPECT_THROW(run_odometry(sequence, *make_matcher("sift"), options), InputError);
+}
+
+// Frame by frame gives exactly the batch run's poses (run_odometry feeds the same stream), with
+// the automatic scale amending the poses still in its window; what add() returns is the newest
+// pose as known then.
+TEST(OdometryStream, EqualsTheBatchRunFrameByFrame) {
+  const auto dir = write_synthetic("odometry-stream", 4, 10, 320, 240);
+  const io::Sequence sequence = io::read_sequences(dir.string(), {}).at(0);
+  OdometryOptions options;
+  options.mask.detect_static_regions = false;  // a stream is given its mask
+  options.heuristics.scale_source = ScaleSource::automatic;
+  const std::unique_ptr<Matcher> matcher = make_matcher("sift");
+  const OdometryResult batch = run_odometry(sequence, *matcher, options);
+
+  OdometryStream stream(sequence.camera, *matcher, options);
+  for (std::size_t i = 0; i < sequence.frames.size(); ++i) {
+    const Pose pose =
+        stream.add(io::load_gray(sequence.frames[i].image_path), sequence.frames[i].timestamp, i);
+    ASSERT_EQ(stream.frames(), i + 1);
+    EXPECT_TRUE(pose.matrix().isApprox(stream.poses().back().matrix(), 1e-12)) << i;
+  }
+  const OdometryResult streamed = stream.finish();
+  ASSERT_EQ(streamed.trajectory.size(), batch.trajectory.size());
+  for (std::size_t i = 0; i < batch.trajectory.size(); ++i) {
+    EXPECT_EQ(streamed.trajectory.poses[i].matrix(), batch.trajectory.poses[i].matrix()) << i;
+    EXPECT_EQ(streamed.trajectory.stamps[i], batch.trajectory.stamps[i]);
+  }
+  ASSERT_EQ(streamed.pairs.size(), batch.pairs.size());
+  for (std::size_t k = 0; k < batch.pairs.size(); ++k)
+    EXPECT_EQ(streamed.pairs[k].pose.scale_origin, batch.pairs[k].pose.scale_origin) << k;
+}
+
+TEST(OdometryStream, RefusesFramesItCannotUse) {
+  const auto dir = write_synthetic("odometry-stream-bad", 6, 2, 160, 120);
+  const io::Sequence sequence = io::read_sequences(dir.string(), {}).at(0);
+  const std::unique_ptr<Matcher> matcher = make_matcher("orb");
+  OdometryStream stream(sequence.camera, *matcher, OdometryOptions{});
+  const cv::Mat gray = io::load_gray(sequence.frames[0].image_path);
+  EXPECT_THROW(stream.add(cv::Mat(120, 160, CV_8UC3, cv::Scalar::all(9)), 0, 0), InputError);
+  EXPECT_THROW(stream.add(cv::Mat(60, 80, CV_8UC1, cv::Scalar(9)), 0, 0), InputError);  // camera
+  stream.add(gray, 0, 0);
+  EXPECT_THROW(stream.add(gray, 1, 0), InputError);  // the same index again
+  EXPECT_THROW(stream.add(gray, std::nan(""), 1), InputError);
+  EXPECT_THROW(stream.finish(), InputError);  // one frame
 }
 
 TEST(RunOutput, WritesTrajectoryReportPlotAndMetrics) {
