@@ -42,6 +42,26 @@ if(MATCHLOC_WITH_TORCH)
   endif()
 endif()
 
+# The Python module (src/python). Debian's pybind11 and NumPy serve Debian's interpreter, which a
+# pyenv or venv earlier on PATH would hide; instrumented builds leave it out (the interpreter
+# would need the sanitizer runtime preloaded).
+option(MATCHLOC_BUILD_PYTHON "Build the Python module (pybind11)" ON)
+if(MATCHLOC_BUILD_PYTHON AND (MATCHLOC_SANITIZE OR MATCHLOC_BUILD_FUZZERS))
+  message(STATUS "matchloc: no Python module in a sanitizer or fuzzer build")
+  set(MATCHLOC_BUILD_PYTHON OFF)
+endif()
+if(MATCHLOC_BUILD_PYTHON)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.10 CONFIG)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "pybind11 was not found: install it with scripts/install-deps.sh "
+                        "(Debian's pybind11-dev), or configure with -DMATCHLOC_BUILD_PYTHON=OFF")
+  endif()
+endif()
+
 add_subdirectory(src)
 
 if(MATCHLOC_BUILD_TESTS)

@@ -18,6 +18,9 @@ set(layers core io synth matching matchers pose ba depth eval stage2 pipeline cl
 if(MATCHLOC_WITH_TORCH)
   list(APPEND layers deep)
 endif()
+if(MATCHLOC_BUILD_PYTHON)
+  list(APPEND layers python)
+endif()
 if(MATCHLOC_BUILD_BENCHMARKS)
   list(APPEND layers bench)  # the benchmarks' pair sets
 endif()

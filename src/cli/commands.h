@@ -34,6 +34,17 @@ struct RunFlags {
   std::string camera;  // --camera fx,fy,cx,cy[,k1,k2,p1,p2,k3]
 };
 void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags);
+
+// `run --follow DIR` / `run --stdin` (live.cc): frames as they arrive.
+struct LiveFlags {
+  std::string follow;         // the folder to follow
+  bool stdin_paths = false;   // paths (and timestamps) line by line on stdin
+  double idle_timeout_s = 0;  // --follow ends after this long without a frame (0: on Ctrl-C)
+  bool live() const { return !follow.empty() || stdin_paths; }
+};
+// Runs live and prints each pose to stdout as a TUM line as soon as it is known, the latency of
+// each frame and the summary to stderr.
+void run_live_and_print(const RunRequest& request, const LiveFlags& live);
 // Applies the flags that were given on `command` (and only those) and validates the options.
 void parse_run_flags(const CLI::App& command, const RunFlags& flags, RunRequest& request);
 // --fps and --camera, the timestamps and intrinsics of inputs that have none (a plain folder of

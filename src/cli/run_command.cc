@@ -165,6 +165,7 @@ void run_and_print(const RunRequest& request) {
 void add_run_command(CLI::App& app) {
   auto request = std::make_shared<RunRequest>();
   auto flags = std::make_shared<RunFlags>();
+  auto live = std::make_shared<LiveFlags>();
   CLI::App* command = app.add_subcommand("run", "Estimate the trajectory of an image sequence");
   // First, so that the flags given with it override what the file says (CLI11 runs the options'
   // callbacks in the order they were added).
@@ -211,11 +212,32 @@ void add_run_command(CLI::App& app) {
                    "Input format: auto, folder, kitti, tum, aisg, images, video")
       ->capture_default_str();
   add_source_flags(*command, *request, *flags);
+  CLI::Option* follow =
+      command->add_option("--follow", live->follow,
+                          "Live: the images that appear in this folder, in name order, each "
+                          "pose printed as soon as known (ends on Ctrl-C or --idle-timeout)");
+  CLI::Option* from_stdin =
+      command->add_flag("--stdin", live->stdin_paths,
+                        "Live: image paths line by line on stdin, each optionally followed by "
+                        "its timestamp in seconds");
+  follow->excludes(from_stdin);
+  command
+      ->add_option("--idle-timeout", live->idle_timeout_s,
+                   "--follow ends after this many seconds without a new frame (0: on Ctrl-C)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   command->add_option("-o,--out", request->out_dir, "Output folder")->required();
   command->add_option("--frames", flags->frames,
                       "Only frames A:B of the input (B excluded; either end may be left out)");
   add_run_flags(*command, *request, *flags);
-  command->callback([command, request, flags] {
+  command->callback([command, request, flags, live] {
+    if (live->live()) {
+      if (!request->input.empty())
+        throw InputError("run", "give INPUT or --follow/--stdin, not both");
+      parse_run_flags(*command, *flags, *request);
+      run_live_and_print(*request, *live);
+      return;
+    }
     if (request->input.empty()) throw InputError("run", "no input given (INPUT or --config FILE)");
     parse_run_flags(*command, *flags, *request);
     run_and_print(*request);

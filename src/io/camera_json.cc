@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -66,9 +67,14 @@ constexpr std::array<const char*, 5> kDistortionKeys = {"k1", "k2", "p1", "p2", 
 Camera read_camera_json(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, "cannot open camera file");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return parse_camera_json(text, path);
+}
+
+Camera parse_camera_json(const std::string& text, const std::string& path) {
   nlohmann::json json;
   try {
-    json = nlohmann::json::parse(in);
+    json = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {  // syntax errors, number overflow
     throw InputError(path, std::string("not valid JSON (") + e.what() + ")");
   }

@@ -14,11 +14,6 @@ namespace {
 
 bool is_digit(char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; }
 
-bool is_image_file(const fs::path& path) {
-  const std::string ext = lower(path.extension().string());
-  return (ext == ".png" || ext == ".jpg" || ext == ".jpeg") && fs::is_regular_file(path);
-}
-
 std::vector<fs::path> images_directly_in(const fs::path& dir) {
   std::vector<fs::path> images;
   std::error_code ec;
@@ -126,6 +121,12 @@ std::string choose_camera(const fs::path& dir, const ReadOptions& options, Seque
 }
 
 }  // namespace
+
+bool is_image_file(const fs::path& path) {
+  const std::string ext = lower(path.extension().string());
+  std::error_code ec;
+  return (ext == ".png" || ext == ".jpg" || ext == ".jpeg") && fs::is_regular_file(path, ec);
+}
 
 bool holds_images(const fs::path& dir) {
   return !images_directly_in(dir).empty() ||

@@ -29,6 +29,8 @@ Sequence read_image_folder(const fs::path& dir, const ReadOptions& options);
 Sequence read_video(const fs::path& file, const ReadOptions& options);
 // Whether `dir` holds .png/.jpg/.jpeg files, directly or in images/.
 bool holds_images(const fs::path& dir);
+// Whether `path` is a regular .png/.jpg/.jpeg file (any case).
+bool is_image_file(const fs::path& path);
 
 // Format detection asks these too: whether `dir` is a KITTI sequence folder (calib.txt and
 // times.txt), and the sequence folders directly under `dir`, sorted.

@@ -113,7 +113,8 @@ Enum parse_enum(const std::string& name, const char* const (&names)[N], const st
 
 constexpr const char* kFormatNames[] = {"auto", "folder", "kitti", "tum",
                                         "aisg", "images", "video"};
-constexpr const char* kStampSourceNames[] = {"listed", "fps", "file_names", "exif", "container"};
+constexpr const char* kStampSourceNames[] = {"listed", "fps", "file_names", "exif", "container",
+                                               "arrival"};
 constexpr const char* kCameraSourceNames[] = {"file", "flag", "exif", "estimated", "unknown"};
 
 bool is_video_file(const fs::path& path) {

@@ -21,8 +21,8 @@ struct Frame {
 // Where a sequence's timestamps came from. listed: the format's own list (frames.csv, times.txt,
 // rgb.txt, the challenge CSV); fps: frame k at k / --fps; file_names: the numbers in the image
 // file names; exif: EXIF DateTimeOriginal + SubSecTimeOriginal; container: the video's
-// presentation times.
-enum class StampSource { listed, fps, file_names, exif, container };
+// presentation times; arrival: the seconds since the first frame arrived (live mode).
+enum class StampSource { listed, fps, file_names, exif, container, arrival };
 std::string to_string(StampSource source);
 StampSource parse_stamp_source(const std::string& name);  // throws InputError
 
@@ -146,8 +146,10 @@ bool natural_less(const std::string& a, const std::string& b);
 std::optional<double> stamp_from_file_name(const std::string& file_name);
 
 // camera.json: fx, fy, cx, cy (or the challenge's Cx, Cy), optional k1 k2 p1 p2 k3, optional
-// width/height. Throws InputError for a missing or malformed file and for invalid values.
+// width/height and mount. Throws InputError for a missing or malformed file and for invalid values.
 Camera read_camera_json(const std::string& path);
+// The same from the file's text; errors name `source`.
+Camera parse_camera_json(const std::string& text, const std::string& source);
 void write_camera_json(const std::string& path, const Camera& camera);
 // dir/camera.json, else dir/intrinsic_parameters.json; throws InputError naming both when neither
 // exists.

@@ -189,15 +189,8 @@ std::string join_numbers(std::initializer_list<double> values, const char* separ
 
 void write_tum(std::ostream& out, const Trajectory& trajectory) {
   out << "# timestamp tx ty tz qx qy qz qw\n";
-  for (std::size_t i = 0; i < trajectory.size(); ++i) {
-    const Pose& pose = trajectory.poses[i];
-    Eigen::Quaterniond q = pose.quaternion();
-    if (q.w() < 0) q.coeffs() = -q.coeffs();
-    out << join_numbers({trajectory.stamps[i], pose.t.x(), pose.t.y(), pose.t.z(), q.x(), q.y(),
-                         q.z(), q.w()},
-                        " ")
-        << "\n";
-  }
+  for (std::size_t i = 0; i < trajectory.size(); ++i)
+    out << tum_line(trajectory.stamps[i], trajectory.poses[i]) << "\n";
 }
 
 void write_kitti(std::ostream& out, const Trajectory& trajectory) {
@@ -234,6 +227,12 @@ void write_aisg(std::ostream& out, const std::vector<Trajectory>& trajectories,
 }
 
 }  // namespace
+
+std::string tum_line(double stamp, const Pose& pose) {
+  Eigen::Quaterniond q = pose.quaternion();
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  return join_numbers({stamp, pose.t.x(), pose.t.y(), pose.t.z(), q.x(), q.y(), q.z(), q.w()}, " ");
+}
 
 TrajectoryFormat parse_trajectory_format(const std::string& name) {
   for (const auto& [format, format_name] : kFormatNames) {

@@ -42,6 +42,8 @@ std::vector<Trajectory> read_trajectories(const std::string& path,
 // its names (empty when it has none).
 void write_trajectories(const std::string& path, const std::vector<Trajectory>& trajectories,
                         TrajectoryFormat format);
+// One pose as a line of a TUM file ("timestamp tx ty tz qx qy qz qw", qw >= 0), no newline.
+std::string tum_line(double stamp, const Pose& pose);
 
 // The challenge's Euler convention, angles in degrees: R = R_z(yaw) R_y(pitch) R_x(roll).
 Pose pose_from_aisg(double easting, double northing, double height, double roll_deg,

@@ -189,46 +189,62 @@ std::vector<std::string> resolve_inputs(io::Sequence& sequence, const Matcher& m
 
 }  // namespace
 
+void create_out_dir(const std::string& out_dir) {
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) throw InputError(out_dir, "cannot create the output folder: " + ec.message());
+}
+
 RunSummary run_to_folder(const RunRequest& request, const std::vector<const PairStage*>& stages) {
   io::ReadOptions read = request.read;
   read.allow_unknown_focal = true;  // estimated below, with the run's matcher
   std::vector<io::Sequence> sequences = io::read_sequences(request.input, read);
-  const fs::path dir(request.out_dir);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError(request.out_dir, "cannot create the output folder: " + ec.message());
+  create_out_dir(request.out_dir);  // before the work, so that a wrong path fails at once
 
-  RunSummary summary;
   const std::unique_ptr<Matcher> matcher = make_matcher(request.matcher, request.matcher_options);
   for (io::Sequence& sequence : sequences) {
     for (const std::string& line : resolve_inputs(sequence, *matcher)) {
       if (request.on_input_note) request.on_input_note(line);
     }
-    const std::string name =
-        sequences.size() == 1 ? "camera.json" : "camera_" + sequence.id + ".json";
-    io::write_camera_json((dir / name).string(), sequence.camera);
-    summary.written.push_back((dir / name).string());
   }
-  const json config = run_config_json(request, matcher->weights_file());
-  write_json(dir / "config.json", config);
-  summary.written.push_back((dir / "config.json").string());
-  std::vector<Trajectory> estimates, truths;
-  json report = {{"input", request.input}, {"config", config}};
+  std::vector<OdometryResult> results;
   for (const io::Sequence& sequence : sequences) {
     Progress progress("pairs" + (sequences.size() > 1 ? " " + sequence.id : std::string()),
                       sequence.frames.size() - 1, !request.quiet);
     OdometryOptions options = request.odometry;
     options.on_progress = [&progress](std::size_t done, std::size_t) { progress.update(done); };
-    const OdometryResult result = run_odometry(sequence, *matcher, options, stages);
+    results.push_back(run_odometry(sequence, *matcher, options, stages));
     progress.finish();
+  }
+  return write_run_folder(request, sequences, std::move(results), matcher->weights_file());
+}
 
+RunSummary write_run_folder(const RunRequest& request, const std::vector<io::Sequence>& sequences,
+                            const std::vector<OdometryResult>& results,
+                            const std::string& weights_file) {
+  create_out_dir(request.out_dir);
+  const fs::path dir(request.out_dir);
+  RunSummary summary;
+  for (const io::Sequence& sequence : sequences) {
+    const std::string name =
+        sequences.size() == 1 ? "camera.json" : "camera_" + sequence.id + ".json";
+    io::write_camera_json((dir / name).string(), sequence.camera);
+    summary.written.push_back((dir / name).string());
+  }
+  const json config = run_config_json(request, weights_file);
+  write_json(dir / "config.json", config);
+  summary.written.push_back((dir / "config.json").string());
+  std::vector<Trajectory> estimates, truths;
+  json report = {{"input", request.input}, {"config", config}};
+  for (std::size_t s = 0; s < sequences.size(); ++s) {
+    const io::Sequence& sequence = sequences[s];
+    const OdometryResult& result = results[s];
     summary.pairs += result.pairs.size();
     summary.warnings.insert(summary.warnings.end(), result.warnings.begin(), result.warnings.end());
     report["sequences"].push_back(sequence_json(sequence, result));
     estimates.push_back(result.trajectory);
     const bool has_truth = sequence.ground_truth.has_value();
     if (has_truth) truths.push_back(ground_truth_at(sequence, result));
-
     const std::string plot_name =
         sequences.size() == 1 ? "trajectory.png" : "trajectory_" + sequence.id + ".png";
     eval::PlotOptions plot;
@@ -249,12 +265,14 @@ RunSummary run_to_folder(const RunRequest& request, const std::vector<const Pair
       summary.written.push_back(path);
     }
     const eval::EvalReport metrics = eval::evaluate(truths, estimates, eval::EvalOptions{});
-    write_json(dir / "metrics.json", eval::to_json(metrics));
+    summary.metrics = eval::to_json(metrics);
+    write_json(dir / "metrics.json", summary.metrics);
     summary.written.push_back((dir / "metrics.json").string());
     summary.metrics_table = eval::format_table(metrics);
   }
   write_json(dir / "report.json", report);
   summary.written.push_back((dir / "report.json").string());
+  summary.estimates = std::move(estimates);
   return summary;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,11 +41,22 @@ struct RunSummary {
   std::vector<std::string> written;  // paths of the files written
   std::vector<std::string> warnings;
   std::size_t pairs = 0;
-  std::string metrics_table;  // empty without ground truth
+  std::vector<Trajectory> estimates;  // one per sequence, as written
+  nlohmann::json metrics;             // as metrics.json; null without ground truth
+  std::string metrics_table;          // empty without ground truth
 };
 
 // `stages`: run after the heuristics on every pair (run_odometry), e.g. the refiner's.
 RunSummary run_to_folder(const RunRequest& request,
                          const std::vector<const PairStage*>& stages = {});
+
+// What run_to_folder writes, for sequences already run (one result each, in order): also
+// for frames that came one at a time (pipeline/live_run.h). `weights_file`: the matcher's, for
+// config.json. InputError naming a file that cannot be written.
+RunSummary write_run_folder(const RunRequest& request, const std::vector<io::Sequence>& sequences,
+                            const std::vector<OdometryResult>& results,
+                            const std::string& weights_file);
+// Creates OUT/ (and its parents); InputError naming it when that fails.
+void create_out_dir(const std::string& out_dir);
 
 }  // namespace matchloc

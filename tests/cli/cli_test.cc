@@ -472,4 +472,114 @@ TEST(Cli, VideoRunsAtTheRateGiven) {
   EXPECT_EQ(pairs[1]["from"], "000010.png");
 }
 
+// --- live: frames as they arrive ---------------------------------------------------------
+
+// Each line of `path`, split at its first space: the seconds it arrived at, then the rest.
+std::vector<std::pair<double, std::string>> stamped_lines(const fs::path& path) {
+  std::vector<std::pair<double, std::string>> lines;
+  std::istringstream in(slurp(path));
+  for (std::string line; std::getline(in, line);) {
+    const std::size_t space = line.find(' ');
+    lines.emplace_back(std::stod(line.substr(0, space)), line.substr(space + 1));
+  }
+  return lines;
+}
+
+// "fx,fy,cx,cy" of a camera.json, for --camera.
+std::string camera_flag(const fs::path& camera_json) {
+  const nlohmann::json camera = nlohmann::json::parse(slurp(camera_json));
+  std::ostringstream flag;
+  flag.precision(17);
+  flag << camera["fx"].get<double>() << "," << camera["fy"].get<double>() << ","
+       << camera["cx"].get<double>() << "," << camera["cy"].get<double>();
+  return flag.str();
+}
+
+int run_shell(const std::string& script) {
+  const int status = std::system(("bash -c '" + script + "'").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// Paths and timestamps fed one by one, 0.5 s apart: each pose line comes out before the input
+// has ended (before the frame two later is fed), in order, and the final files equal a batch
+// run's on the same frames.
+TEST(Cli, LiveStdinPrintsEachPoseAsItArrivesAndEndsLikeABatchRun) {
+  const fs::path dir = matchloc::testing::temp_dir("cli-live-stdin");
+  const fs::path seq = dir / "seq";
+  ASSERT_EQ(run_cli("synth --frames 7 --seed 4 --out " + seq.string()).exit_code, 0);
+  const std::string flags = " --matcher orb --no-static-mask -o ";
+  const CliResult batch = run_cli("run " + seq.string() + flags + (dir / "batch").string() + " -q");
+  ASSERT_EQ(batch.exit_code, 0) << batch.err;
+  const std::string cli = MATCHLOC_CLI;
+  const std::string script =
+      "cd " + dir.string() +
+      " && : > fed.txt && (tail -n +2 seq/frames.csv | "
+      "while IFS=, read -r f t rest; do date +%s.%N >> fed.txt; echo \"seq/images/$f $t\"; "
+      "sleep 0.5; done) | " +
+      cli + " run --stdin" + flags +
+      "live 2> live.err | "
+      "while IFS= read -r l; do echo \"$(date +%s.%N) $l\"; done > lines.txt";
+  ASSERT_EQ(run_shell(script), 0) << slurp(dir / "live.err");
+  const auto lines = stamped_lines(dir / "lines.txt");
+  const auto fed = stamped_lines(dir / "fed.txt");  // "seconds" and nothing: fine, first field
+  ASSERT_EQ(lines.size(), 7u) << slurp(dir / "live.err");
+  double previous = -1;
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    const double stamp = std::stod(lines[k].second.substr(0, lines[k].second.find(' ')));
+    EXPECT_GT(stamp, previous) << "line " << k;
+    previous = stamp;
+    if (k + 2 < fed.size()) {
+      EXPECT_LT(lines[k].first, fed[k + 2].first) << "line " << k;
+    }
+  }
+  EXPECT_NE(slurp(dir / "live.err").find("latency per frame median"), std::string::npos);
+  EXPECT_EQ(slurp(dir / "live" / "trajectory.txt"), slurp(dir / "batch" / "trajectory.txt"));
+  EXPECT_TRUE(fs::exists(dir / "live" / "report.json"));
+}
+
+// Frames copied into a followed folder one by one, 0.5 s apart: each pose line comes out before
+// the frame two later is copied, -q or not (nothing on stderr flushes stdout then); the run ends
+// 2 s after the last frame, like a batch run.
+TEST(Cli, LiveFollowTakesFramesAsTheyAppearInAFolder) {
+  const fs::path dir = matchloc::testing::temp_dir("cli-live-follow");
+  const fs::path seq = dir / "seq", watched = dir / "watched";
+  ASSERT_EQ(run_cli("synth --frames 5 --seed 6 --out " + seq.string()).exit_code, 0);
+  fs::create_directories(watched);
+  fs::copy_file(seq / "camera.json", watched / "camera.json");
+  const std::string flags = " --matcher orb --no-static-mask -o ";
+  const std::string cli = MATCHLOC_CLI;
+  const std::string script =
+      "cd " + dir.string() + " && : > fed.txt && (" + cli +
+      " run --follow watched --idle-timeout 2 -q" + flags +
+      "live 2> live.err | while IFS= read -r l; do echo \"$(date +%s.%N) $l\"; done > "
+      "lines.txt) & for f in " +
+      dir.string() + "/seq/images/*.png; do date +%s.%N >> " + dir.string() + "/fed.txt; cp $f " +
+      dir.string() + "/watched/; sleep 0.5; done; wait";
+  ASSERT_EQ(run_shell(script), 0);
+  const auto lines = stamped_lines(dir / "lines.txt");
+  const auto fed = stamped_lines(dir / "fed.txt");
+  ASSERT_EQ(lines.size(), 5u) << slurp(dir / "live.err");
+  for (std::size_t k = 0; k + 2 < fed.size(); ++k)
+    EXPECT_LT(lines[k].first, fed[k + 2].first) << "line " << k;
+  // The same frames as a plain folder of images: timestamps from the names in both.
+  fs::remove(watched / "camera.json");
+  const CliResult batch =
+      run_cli("run " + watched.string() + " --camera " + camera_flag(seq / "camera.json") + flags +
+              (dir / "batch").string() + " -q");
+  ASSERT_EQ(batch.exit_code, 0) << batch.err;
+  EXPECT_EQ(slurp(dir / "live" / "trajectory.txt"), slurp(dir / "batch" / "trajectory.txt"));
+}
+
+TEST(Cli, LiveModeRefusesWhatItCannotUse) {
+  const fs::path dir = matchloc::testing::temp_dir("cli-live-bad");
+  expect_bad_input(run_cli("run --follow " + (dir / "none").string() + " -o " + dir.string()),
+                   "not a folder to follow");
+  fs::create_directories(dir / "frames");
+  cv::imwrite((dir / "frames" / "0.png").string(), cv::Mat(60, 80, CV_8U, cv::Scalar(3)));
+  expect_bad_input(run_cli("run --stdin -o " + (dir / "out").string(),
+                           "echo " + (dir / "frames" / "0.png").string() + " |"),
+                   "needs the camera");
+  expect_bad_input(run_cli("run " + dir.string() + " --stdin -o " + dir.string()), "not both");
+}
+
 }  // namespace
