@@ -4,12 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
 #include <stdexcept>
 
 #include "core/error.h"
+#include "io/image.h"
 
 namespace matchloc::eval {
 namespace {
@@ -280,13 +280,7 @@ void write_trajectory_plot(const std::string& png_path, const Trajectory& estima
   put_text(image, options.title, {options.width / 2, static_cast<int>(28 * font)}, 0.75 * font,
            kInk, 0.5, 0.5, std::max(1, static_cast<int>(std::lround(2 * font))));
 
-  bool written = false;
-  try {
-    written = cv::imwrite(png_path, image);
-  } catch (const cv::Exception& error) {
-    throw InputError(png_path, std::string("cannot write the plot: ") + error.what());
-  }
-  if (!written) throw InputError(png_path, "cannot write the plot");
+  io::write_image(png_path, image);
 }
 
 }  // namespace matchloc::eval

@@ -22,4 +22,14 @@ cv::Mat load_gray(const std::string& path) {
   return gray;
 }
 
+void write_image(const std::string& path, const cv::Mat& image) {
+  bool written = false;
+  try {
+    written = cv::imwrite(path, image);
+  } catch (const cv::Exception& error) {  // e.g. an extension that names no format
+    throw InputError(path, std::string("cannot write the image: ") + error.what());
+  }
+  if (!written) throw InputError(path, "cannot write the image");
+}
+
 }  // namespace matchloc::io
