@@ -171,8 +171,25 @@ void draw_start_marker(cv::Mat& image, cv::Point at, const cv::Scalar& colour, d
   cv::circle(image, at, radius, kInk, 1, cv::LINE_AA);
 }
 
+// A cross for the rotation heuristic, a dot outlined in ink for an assumed length.
+void draw_mark(cv::Mat& image, cv::Point at, PlotMarkKind kind, const cv::Scalar& colour,
+               double font) {
+  const int thickness = std::max(2, static_cast<int>(std::lround(2 * font)));
+  if (kind == PlotMarkKind::rotation_heuristic) {
+    const int arm = std::max(4, static_cast<int>(std::lround(6 * font)));
+    cv::line(image, at - cv::Point(arm, arm), at + cv::Point(arm, arm), colour, thickness,
+             cv::LINE_AA);
+    cv::line(image, at - cv::Point(arm, -arm), at + cv::Point(arm, -arm), colour, thickness,
+             cv::LINE_AA);
+  } else {
+    const int radius = std::max(3, static_cast<int>(std::lround(5 * font)));
+    cv::circle(image, at, radius, colour, cv::FILLED, cv::LINE_AA);
+    cv::circle(image, at, radius, kInk, 1, cv::LINE_AA);
+  }
+}
+
 struct LegendEntry {
-  enum Style { line, dashed, marker };
+  enum Style { line, dashed, marker, cross, dot };
   std::string label;
   cv::Scalar colour;
   Style style;
@@ -215,6 +232,11 @@ void draw_legend(cv::Mat& image, const View& view, const std::vector<LegendEntry
       draw_dashed(image, a, b, entries[i].colour, 2, 5 * font);
     } else if (entries[i].style == LegendEntry::marker) {
       draw_start_marker(image, (a + b) / 2, entries[i].colour, font);
+    } else if (entries[i].style == LegendEntry::cross || entries[i].style == LegendEntry::dot) {
+      draw_mark(image, (a + b) / 2,
+                entries[i].style == LegendEntry::cross ? PlotMarkKind::rotation_heuristic
+                                                       : PlotMarkKind::assumed_length,
+                entries[i].colour, font);
     } else {
       cv::line(image, a, b, entries[i].colour, 2, cv::LINE_AA);
     }
@@ -241,6 +263,10 @@ void write_trajectory_plot(const std::string& png_path, const Trajectory& estima
   const std::set<std::size_t> gaps(gap_after_index.begin(), gap_after_index.end());
   if (!gaps.empty() && *gaps.rbegin() + 1 >= estimate.size()) {
     throw std::invalid_argument("write_trajectory_plot: a gap index lies past the estimate");
+  }
+  for (const PlotMark& mark : options.marks) {
+    if (mark.index >= estimate.size())
+      throw std::invalid_argument("write_trajectory_plot: a mark index lies past the estimate");
   }
   const std::vector<cv::Point2d> estimated = project(estimate, options.plane, png_path, "estimate");
   const std::vector<cv::Point2d> reference =
@@ -271,6 +297,18 @@ void write_trajectory_plot(const std::string& png_path, const Trajectory& estima
   draw_path(image, view, estimated, estimate_colour, thickness, gaps, gap_colour, font);
   legend.push_back({"estimate", estimate_colour, LegendEntry::line});
   if (!gaps.empty()) legend.push_back({"gap in the estimate", gap_colour, LegendEntry::dashed});
+  const cv::Scalar rotation_mark_colour = colour_of(options.rotation_mark_colour),
+                   length_mark_colour = colour_of(options.length_mark_colour);
+  bool rotations = false, lengths = false;
+  for (const PlotMark& mark : options.marks) {
+    const bool rotation = mark.kind == PlotMarkKind::rotation_heuristic;
+    draw_mark(image, view.to_pixel(estimated[mark.index]), mark.kind,
+              rotation ? rotation_mark_colour : length_mark_colour, font);
+    (rotation ? rotations : lengths) = true;
+  }
+  if (rotations)
+    legend.push_back({"nothing measured: turned by pi", rotation_mark_colour, LegendEntry::cross});
+  if (lengths) legend.push_back({"assumed length", length_mark_colour, LegendEntry::dot});
   // Start markers last, so that no line hides them.
   if (!reference.empty())
     draw_start_marker(image, view.to_pixel(reference.front()), ground_truth_colour, font);

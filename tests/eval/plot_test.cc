@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
@@ -76,6 +77,88 @@ TEST(TrajectoryPlot, TheXyPlaneShowsWhatXzHides) {
   EXPECT_THROW(parse_plot_plane("yz"), InputError);
 }
 
+// Where an exact colour lies in rows [top, bottom): count and centroid.
+struct Blob {
+  int count = 0;
+  cv::Point2d centre;
+};
+Blob blob_of(const cv::Mat& image, const PlotOptions::Bgr& colour, int top, int bottom) {
+  Blob blob;
+  for (int y = std::max(top, 0); y < std::min(bottom, image.rows); ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      const cv::Vec3b& p = image.at<cv::Vec3b>(y, x);
+      if (p[0] != colour[0] || p[1] != colour[1] || p[2] != colour[2]) continue;
+      ++blob.count;
+      blob.centre += cv::Point2d(x, y);
+    }
+  }
+  if (blob.count > 0) blob.centre /= blob.count;
+  return blob;
+}
+
+TEST(TrajectoryPlot, MarksThePosesWhosePairTookAHeuristic) {
+  const auto dir = matchloc::testing::temp_dir("eval-plot-marks");
+  Trajectory line;  // 100 m along x in 10 m steps: a horizontal line across the plot
+  for (int i = 0; i <= 10; ++i)
+    line.poses.push_back(Pose{Eigen::Matrix3d::Identity(), Eigen::Vector3d(10.0 * i, 0, 0)});
+  PlotOptions options;
+  const std::string plain = (dir / "plain.png").string(), marked = (dir / "marked.png").string();
+  write_trajectory_plot(plain, line, nullptr, {}, options);
+  options.marks = {{3, PlotMarkKind::rotation_heuristic}, {7, PlotMarkKind::assumed_length}};
+  write_trajectory_plot(marked, line, nullptr, {}, options);
+  const cv::Mat without = cv::imread(plain), image = cv::imread(marked);
+  ASSERT_FALSE(image.empty());
+  EXPECT_EQ(pixels_of(without, options.rotation_mark_colour), 0);
+  EXPECT_EQ(pixels_of(without, options.length_mark_colour), 0);
+
+  // The line's row, its end (pose 10) and its start (pose 0, the centre of the start marker:
+  // the columns where the estimate's colour is more than the line's few pixels high).
+  std::vector<int> per_row(image.rows, 0);
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      const cv::Vec3b& p = image.at<cv::Vec3b>(y, x);
+      per_row[y] += p[0] == options.estimate_colour[0] && p[1] == options.estimate_colour[1] &&
+                    p[2] == options.estimate_colour[2];
+    }
+  }
+  const int row =
+      static_cast<int>(std::max_element(per_row.begin(), per_row.end()) - per_row.begin());
+  const int top = row - 30, bottom = row + 30;  // the band around the line, clear of the legend
+  int end = 0;
+  double start = 0;
+  int start_columns = 0;
+  for (int x = 0; x < image.cols; ++x) {
+    int high = 0;
+    for (int y = top; y < bottom; ++y) {
+      const cv::Vec3b& p = image.at<cv::Vec3b>(y, x);
+      high += p[0] == options.estimate_colour[0] && p[1] == options.estimate_colour[1] &&
+              p[2] == options.estimate_colour[2];
+    }
+    if (high > 0) end = x;
+    if (high > 4) {
+      start += x;
+      ++start_columns;
+    }
+  }
+  ASSERT_GT(start_columns, 0);
+  start /= start_columns;
+  const double metre = (end - start) / 100.0;  // pixels
+  ASSERT_GT(metre, 5);
+
+  // Each mark, in its own colour, centred on its pose within 2 px, and nowhere else on the line;
+  // the legend holds one more of each.
+  const Blob cross = blob_of(image, options.rotation_mark_colour, top, bottom);
+  const Blob dot = blob_of(image, options.length_mark_colour, top, bottom);
+  EXPECT_GT(cross.count, 10);
+  EXPECT_GT(dot.count, 10);
+  EXPECT_NEAR(cross.centre.x, start + 30 * metre, 2);
+  EXPECT_NEAR(cross.centre.y, row, 2);
+  EXPECT_NEAR(dot.centre.x, start + 70 * metre, 2);
+  EXPECT_NEAR(dot.centre.y, row, 2);
+  EXPECT_GT(pixels_of(image, options.rotation_mark_colour), cross.count);
+  EXPECT_GT(pixels_of(image, options.length_mark_colour), dot.count);
+}
+
 TEST(TrajectoryPlot, BadInput) {
   const Trajectory estimate = loop(10, 5, 0);
   EXPECT_THROW(write_trajectory_plot("/nonexistent/dir/plot.png", estimate, nullptr, {}, {}),
@@ -88,6 +171,10 @@ TEST(TrajectoryPlot, BadInput) {
   EXPECT_THROW(write_trajectory_plot((dir / "plot.png").string(), broken, nullptr, {}, {}),
                InputError);
   EXPECT_THROW(write_trajectory_plot((dir / "plot.png").string(), estimate, nullptr, {9}, {}),
+               std::invalid_argument);
+  PlotOptions marked;
+  marked.marks = {{10, PlotMarkKind::assumed_length}};
+  EXPECT_THROW(write_trajectory_plot((dir / "plot.png").string(), estimate, nullptr, {}, marked),
                std::invalid_argument);
 }
 
