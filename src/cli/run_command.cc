@@ -178,6 +178,7 @@ void add_run_command(CLI::App& app) {
         request->matcher_options = base.matcher_options;
         request->odometry = base.odometry;
         request->output_format = base.output_format;
+        request->save_matches = base.save_matches;
         request->refiner_model = base.refiner_model;
         request->refiner_use = base.refiner_use;
       },
@@ -215,6 +216,9 @@ void add_run_command(CLI::App& app) {
   command->add_option("--frames", flags->frames,
                       "Only frames A:B of the input (B excluded; either end may be left out)");
   add_run_flags(*command, *request, *flags);
+  command->add_flag("--save-matches", request->save_matches,
+                    "Also draw each pair's matches over its two frames, inliers green, the rest "
+                    "red: OUT/matches/<from>-<to>.jpg, linked from report.json");
   command->callback([command, request, flags] {
     if (request->input.empty()) throw InputError("run", "no input given (INPUT or --config FILE)");
     parse_run_flags(*command, *flags, *request);

@@ -5,5 +5,5 @@ matchloc_library(matchloc_static_mask
 
 matchloc_library(matchloc_pipeline
   SOURCES window.cc scale_stage.cc odometry.cc progress.cc run_output.cc run_config.cc
-          camera_estimation.cc
+          camera_estimation.cc match_images.cc
   DEPS matchloc_static_mask matchloc_io matchloc_matchers matchloc_pose matchloc_ba matchloc_eval)

@@ -182,6 +182,10 @@ OdometryResult run_odometry(const io::Sequence& sequence, const Matcher& matcher
     std::optional<PairReport> done =
         window.push(frame_of(std::move(*current), std::move(features)), std::move(pair));
     if (done) result.pairs.push_back(std::move(*done));
+    if (options.on_pair_measured) {
+      const auto& frames = window.frames();
+      options.on_pair_measured(frames[frames.size() - 2], frames.back(), window.pairs().back());
+    }
     start = Clock::now();
     heuristics.process(window, sequence.camera);
     if (scale) scale->process(window, sequence.camera);

@@ -38,6 +38,11 @@ struct OdometryOptions {
   std::size_t window_frames = 2;
   // Called after each pair with (pairs done, pairs total).
   std::function<void(std::size_t, std::size_t)> on_progress;
+  // Called once per pair as it enters the window, measured and before any stage, while both of
+  // its frames are held: to look at what the pair rests on (its matches over the two images)
+  // without keeping every frame for the end of the run.
+  std::function<void(const WindowFrame& from, const WindowFrame& to, const WindowPair& pair)>
+      on_pair_measured;
   // Throws InputError naming the option that is out of range.
   void validate() const;
 };

@@ -163,7 +163,8 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
            : json{{"model", request.refiner_model},
                   {"use", request.refiner_use},
                   {"sha256", io::sha256_of_file(refiner_description_file(request.refiner_model))}}},
-      {"output_format", io::to_string(request.output_format)}};
+      {"output_format", io::to_string(request.output_format)},
+      {"save_matches", request.save_matches}};
 }
 
 std::string refiner_description_file(const std::string& model_dir) {
@@ -333,6 +334,7 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
   }
   std::string output_format = io::to_string(request.output_format);
   top.read("output_format", output_format);
+  top.read("save_matches", request.save_matches);
   top.finish();
 
   // The enums and the ranges, each error naming this file.

@@ -10,7 +10,8 @@
 namespace matchloc {
 
 // Every option of the request: input and how it is read, the matcher with its weights file and
-// that file's SHA-256, device, the two-view, heuristic and mask options, the output format.
+// that file's SHA-256, device, the two-view, heuristic and mask options, the outputs (the
+// trajectory's format, whether the matches are drawn).
 // `weights_file`: the file the matcher actually loaded (empty for the classical matchers).
 nlohmann::json run_config_json(const RunRequest& request, const std::string& weights_file);
 

@@ -9,7 +9,9 @@
 #include "core/error.h"
 #include "eval/plot.h"
 #include "eval/report.h"
+#include "io/image.h"
 #include "pipeline/camera_estimation.h"
+#include "pipeline/match_images.h"
 #include "pipeline/progress.h"
 #include "pipeline/run_config.h"
 
@@ -46,7 +48,24 @@ double total_ms(const PairTimings& t) {
   return t.decode_ms + t.features_ms + t.match_ms + t.estimate_ms + t.stages_ms;
 }
 
-json pair_json(const io::Sequence& sequence, const PairReport& pair) {
+// A frame's name as a file name: without its extension, its folders joined by '_'.
+std::string file_stem(const std::string& name) {
+  std::string stem = fs::path(name).replace_extension().string();
+  std::replace(stem.begin(), stem.end(), '/', '_');
+  return stem;
+}
+
+// Where the picture of a pair's matches lies, relative to OUT: FOLDER/<from>-<to>.jpg.
+std::string matches_image(const std::string& folder, const io::Sequence& sequence,
+                          const PairReport& pair) {
+  return (fs::path(folder) / (file_stem(sequence.frames[pair.from].name) + "-" +
+                              file_stem(sequence.frames[pair.to].name) + ".jpg"))
+      .string();
+}
+
+// `matches_folder`: where the pictures of the matches lie, relative to OUT (empty: none saved).
+json pair_json(const io::Sequence& sequence, const PairReport& pair,
+               const std::string& matches_folder) {
   const TwoViewResult& measured = pair.two_view;
   json geometry = nullptr;
   if (measured.geometry) {
@@ -89,6 +108,9 @@ json pair_json(const io::Sequence& sequence, const PairReport& pair) {
           {"measured", geometry},
           {"rotation_deg", rotation_angle(pose.R) * 180.0 / kPi},
           {"translation_m", pose.t.norm()},
+          {"matches_image", matches_folder.empty()
+                                ? json(nullptr)
+                                : json(matches_image(matches_folder, sequence, pair))},
           {"ms",
            {{"decode", pair.timings.decode_ms},
             {"features", pair.timings.features_ms},
@@ -97,12 +119,13 @@ json pair_json(const io::Sequence& sequence, const PairReport& pair) {
             {"stages", pair.timings.stages_ms}}}};
 }
 
-json sequence_json(const io::Sequence& sequence, const OdometryResult& result) {
+json sequence_json(const io::Sequence& sequence, const OdometryResult& result,
+                   const std::string& matches_folder) {
   json pairs = json::array();
   std::vector<double> decode, features, match, estimate, total;
   std::map<std::string, int> paths;
   for (const PairReport& pair : result.pairs) {
-    pairs.push_back(pair_json(sequence, pair));
+    pairs.push_back(pair_json(sequence, pair, matches_folder));
     decode.push_back(pair.timings.decode_ms);
     features.push_back(pair.timings.features_ms);
     match.push_back(pair.timings.match_ms);
@@ -128,6 +151,19 @@ json sequence_json(const io::Sequence& sequence, const OdometryResult& result) {
             {"total", median(total)}}},
           {"warnings", result.warnings},
           {"pairs", pairs}};
+}
+
+void create_folder(const fs::path& path) {
+  std::error_code ec;
+  fs::create_directories(path, ec);
+  if (ec) throw InputError(path.string(), "cannot create the output folder: " + ec.message());
+}
+
+// OUT's name for one sequence's output: `stem` + `extension`, with the sequence's id after the
+// stem when the run has several.
+std::string per_sequence(const std::string& stem, const std::string& extension,
+                         const io::Sequence& sequence, bool several) {
+  return several ? stem + "_" + sequence.id + extension : stem + extension;
 }
 
 void write_json(const fs::path& path, const json& value) {
@@ -194,9 +230,8 @@ RunSummary run_to_folder(const RunRequest& request, const std::vector<const Pair
   read.allow_unknown_focal = true;  // estimated below, with the run's matcher
   std::vector<io::Sequence> sequences = io::read_sequences(request.input, read);
   const fs::path dir(request.out_dir);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError(request.out_dir, "cannot create the output folder: " + ec.message());
+  create_folder(dir);
+  const bool several = sequences.size() > 1;
 
   RunSummary summary;
   const std::unique_ptr<Matcher> matcher = make_matcher(request.matcher, request.matcher_options);
@@ -204,8 +239,7 @@ RunSummary run_to_folder(const RunRequest& request, const std::vector<const Pair
     for (const std::string& line : resolve_inputs(sequence, *matcher)) {
       if (request.on_input_note) request.on_input_note(line);
     }
-    const std::string name =
-        sequences.size() == 1 ? "camera.json" : "camera_" + sequence.id + ".json";
+    const std::string name = per_sequence("camera", ".json", sequence, several);
     io::write_camera_json((dir / name).string(), sequence.camera);
     summary.written.push_back((dir / name).string());
   }
@@ -219,18 +253,28 @@ RunSummary run_to_folder(const RunRequest& request, const std::vector<const Pair
                       sequence.frames.size() - 1, !request.quiet);
     OdometryOptions options = request.odometry;
     options.on_progress = [&progress](std::size_t done, std::size_t) { progress.update(done); };
+    std::string matches_folder;  // relative to OUT; empty: none saved
+    if (request.save_matches) {
+      matches_folder = per_sequence("matches", "", sequence, several);
+      create_folder(dir / matches_folder);
+      summary.written.push_back((dir / matches_folder).string() + "/");
+      options.on_pair_measured = [&](const WindowFrame& from, const WindowFrame& to,
+                                     const WindowPair& pair) {
+        io::write_image((dir / matches_image(matches_folder, sequence, pair.report)).string(),
+                        draw_pair_matches(from.gray, to.gray, pair.matches, pair.report.two_view));
+      };
+    }
     const OdometryResult result = run_odometry(sequence, *matcher, options, stages);
     progress.finish();
 
     summary.pairs += result.pairs.size();
     summary.warnings.insert(summary.warnings.end(), result.warnings.begin(), result.warnings.end());
-    report["sequences"].push_back(sequence_json(sequence, result));
+    report["sequences"].push_back(sequence_json(sequence, result, matches_folder));
     estimates.push_back(result.trajectory);
     const bool has_truth = sequence.ground_truth.has_value();
     if (has_truth) truths.push_back(ground_truth_at(sequence, result));
 
-    const std::string plot_name =
-        sequences.size() == 1 ? "trajectory.png" : "trajectory_" + sequence.id + ".png";
+    const std::string plot_name = per_sequence("trajectory", ".png", sequence, several);
     eval::PlotOptions plot;
     plot.title =
         "matchloc " + request.matcher + ": " + (sequence.id.empty() ? request.input : sequence.id);

@@ -16,8 +16,9 @@ namespace matchloc {
 // stage 1 on every sequence in it and write OUT/ = trajectory (chosen format), report.json,
 // config.json (everything needed to repeat the run: run_config.h), a plot per sequence, the
 // camera the run used (camera.json, or camera_<id>.json per sequence when there are several;
-// estimated when the input gives no focal length: pipeline/camera_estimation.h) and, when the
-// input has ground truth, groundtruth.* in the same format and metrics.json.
+// estimated when the input gives no focal length: pipeline/camera_estimation.h), each pair's
+// matches where asked (save_matches) and, when the input has ground truth, groundtruth.* in the
+// same format and metrics.json.
 struct RunRequest {
   std::string input;
   io::ReadOptions read;
@@ -26,6 +27,9 @@ struct RunRequest {
   OdometryOptions odometry;
   std::string out_dir;
   io::TrajectoryFormat output_format = io::TrajectoryFormat::tum;
+  // Also a picture of each pair's matches (pipeline/match_images.h), OUT/matches/<from>-<to>.jpg
+  // (matches_<id>/ per sequence when there are several), which report.json's pairs link to.
+  bool save_matches = false;
   // A trained refiner's folder (stage2/refine): recorded in config.json; the caller builds its
   // stage and passes it to run_to_folder.
   std::string refiner_model;
@@ -37,7 +41,7 @@ struct RunRequest {
 };
 
 struct RunSummary {
-  std::vector<std::string> written;  // paths of the files written
+  std::vector<std::string> written;  // paths of the files written, and of a folder of pictures
   std::vector<std::string> warnings;
   std::size_t pairs = 0;
   std::string metrics_table;  // empty without ground truth

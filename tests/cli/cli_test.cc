@@ -96,6 +96,80 @@ TEST(Cli, ConfigRepeatsARunAndFramesSelectARange) {
                    "none.json");
 }
 
+// Pixels clearly green (an inlier's line or circle) or clearly red (an outlier's) in a picture of
+// gray frames, with room for JPEG's smeared colour.
+int coloured_pixels(const cv::Mat& image, int channel) {
+  int count = 0;
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      const cv::Vec3b& p = image.at<cv::Vec3b>(y, x);
+      const int others = channel == 1 ? std::max(p[0], p[2]) : std::max(p[0], p[1]);
+      count += p[channel] > others + 60;
+    }
+  }
+  return count;
+}
+
+TEST(Cli, SaveMatchesDrawsEveryPairOverItsFramesAndTheReportLinksIt) {
+  const fs::path dir = matchloc::testing::temp_dir("cli-save-matches");
+  const fs::path seq = dir / "seq", out = dir / "out";
+  ASSERT_EQ(run_cli("synth --seed 3 --frames 4 -q --out " + seq.string()).exit_code, 0);
+  const std::string run = "run " + seq.string() + " --no-static-mask -q --save-matches -o ";
+  const CliResult r = run_cli(run + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const cv::Mat frame = cv::imread((seq / "images" / "000000.png").string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_GT(frame.cols, frame.rows);  // wider than tall: the two frames one above the other
+  EXPECT_TRUE(nlohmann::json::parse(slurp(out / "config.json"))["save_matches"].get<bool>());
+
+  const auto pairs_of = [](const fs::path& folder) {
+    return nlohmann::json::parse(slurp(folder / "report.json"))["sequences"][0]["pairs"];
+  };
+  const nlohmann::json pairs = pairs_of(out);
+  ASSERT_EQ(pairs.size(), 3u);
+  int measured = 0;
+  for (const auto& pair : pairs) {
+    const std::string image = pair["matches_image"].get<std::string>();
+    EXPECT_EQ(fs::path(image).parent_path(), "matches");
+    const cv::Mat drawn = cv::imread((out / image).string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(drawn.empty()) << image;
+    EXPECT_EQ(drawn.cols, frame.cols) << image;
+    EXPECT_EQ(drawn.rows, 2 * frame.rows) << image;
+    if (pair["measured"].is_null()) continue;
+    ++measured;
+    // Every inlier a line and two circles: at least 10 clearly green pixels each.
+    const int inliers = pair["measured"]["inliers"].get<int>();
+    ASSERT_GT(inliers, 20) << image;
+    EXPECT_GT(coloured_pixels(drawn, 1), 10 * inliers) << image;
+  }
+  EXPECT_EQ(measured, 3);
+  // One picture per pair, no other file.
+  ASSERT_TRUE(fs::is_directory(out / "matches"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(out / "matches"), fs::directory_iterator()), 3);
+
+  // Nothing measured (every pair below the confident minimum): every match red, none green.
+  const fs::path unmeasured = dir / "unmeasured";
+  ASSERT_EQ(run_cli(run + unmeasured.string() + " --min-confident 100000").exit_code, 0);
+  for (const auto& pair : pairs_of(unmeasured)) {
+    ASSERT_TRUE(pair["measured"].is_null());
+    const cv::Mat drawn =
+        cv::imread((unmeasured / pair["matches_image"].get<std::string>()).string());
+    EXPECT_GT(coloured_pixels(drawn, 2), 10 * pair["matches"].get<int>());
+    EXPECT_LT(coloured_pixels(drawn, 1), 20);
+  }
+
+  // The config repeats it; without the flag, no pictures and no links.
+  const fs::path again = dir / "again", plain = dir / "plain";
+  ASSERT_EQ(run_cli("run --config " + (out / "config.json").string() + " -q -o " + again.string())
+                .exit_code,
+            0);
+  ASSERT_TRUE(fs::is_directory(again / "matches"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(again / "matches"), fs::directory_iterator()), 3);
+  ASSERT_EQ(run_cli("run " + seq.string() + " --no-static-mask -q -o " + plain.string()).exit_code,
+            0);
+  EXPECT_FALSE(fs::exists(plain / "matches"));
+  for (const auto& pair : pairs_of(plain)) EXPECT_TRUE(pair["matches_image"].is_null());
+}
+
 TEST(Cli, FeaturesAreComputedOnceThenReadFromTheCache) {
   const fs::path dir = make_folder("cli-features", 4);
   const std::string base =

@@ -61,6 +61,7 @@ TEST(RunConfig, RoundTripsEveryOption) {
   request.odometry.scale.window_frames = 5;
   request.odometry.mount = CameraMount{1.65, Eigen::Vector3d(0, 0.99, 0.02)};
   request.output_format = io::TrajectoryFormat::kitti;
+  request.save_matches = true;
 
   const fs::path file = testing::temp_dir("run-config-round-trip") / "config.json";
   const nlohmann::json written = run_config_json(request, "");
@@ -79,6 +80,7 @@ TEST(RunConfig, RoundTripsEveryOption) {
   EXPECT_EQ(back.odometry.scale.window_frames, 5u);
   ASSERT_TRUE(back.odometry.mount);
   EXPECT_EQ(back.odometry.mount->height_m, 1.65);
+  EXPECT_TRUE(back.save_matches);
 }
 
 TEST(RunConfig, BadFilesNameTheKey) {
@@ -97,6 +99,8 @@ TEST(RunConfig, BadFilesNameTheKey) {
       {"--speed"});
   testing::expect_input_error([&] { read_run_config(write("{\"read\": {\"frames\": \"9\"}}")); },
                               {"read.frames"});
+  testing::expect_input_error([&] { read_run_config(write("{\"save_matches\": \"yes\"}")); },
+                              {"save_matches"});
   testing::expect_input_error([&] { read_run_config(write("[1, 2")); }, {"not valid JSON"});
   testing::expect_input_error([&] { read_run_config((dir / "absent.json").string()); },
                               {"absent.json"});
