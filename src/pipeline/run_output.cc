@@ -5,6 +5,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "core/error.h"
 #include "eval/plot.h"
@@ -202,6 +203,35 @@ std::vector<std::size_t> gap_indices(const OdometryResult& result) {
   return gaps;
 }
 
+// The estimate's poses whose pair took a heuristic: the no-overlap rotation where nothing was
+// measured; an assumed length (the constant, a speed) where the run asked for a measured one,
+// from the ground or automatic scale source (under const or speed every length is assumed, by
+// choice, and a mark on every pose would say nothing). A pair that one of the run's `stages`
+// amended has that stage's pose instead and is not marked.
+std::vector<eval::PlotMark> heuristic_marks(const OdometryResult& result, ScaleSource source,
+                                            const std::vector<const PairStage*>& stages) {
+  std::set<std::string> later;
+  for (const PairStage* stage : stages) later.insert(stage->name());
+  const bool measured_scale = source == ScaleSource::ground || source == ScaleSource::automatic;
+  std::vector<eval::PlotMark> marks;
+  for (std::size_t k = 0; k < result.pairs.size(); ++k) {
+    const PairReport& pair = result.pairs[k];
+    if (std::any_of(pair.amended_by.begin(), pair.amended_by.end(),
+                    [&](const std::string& stage) { return later.count(stage) > 0; }))
+      continue;
+    const ScaleOrigin origin = pair.pose.scale_origin;
+    const std::size_t end = k + 1;  // pair k joins the estimate's poses k and k + 1
+    if (pair.pose.path == PosePath::no_overlap || pair.pose.path == PosePath::degenerate) {
+      marks.push_back({end, eval::PlotMarkKind::rotation_heuristic});
+    } else if (measured_scale && pair.pose.path == PosePath::essential &&
+               (origin == ScaleOrigin::constant || origin == ScaleOrigin::speed ||
+                origin == ScaleOrigin::recent_speed)) {
+      marks.push_back({end, eval::PlotMarkKind::assumed_length});
+    }
+  }
+  return marks;
+}
+
 // Estimates the focal length where the input gives none, and says where the timestamps and
 // the camera came from (with the reader's warnings).
 std::vector<std::string> resolve_inputs(io::Sequence& sequence, const Matcher& matcher) {
@@ -278,6 +308,7 @@ RunSummary run_to_folder(const RunRequest& request, const std::vector<const Pair
     eval::PlotOptions plot;
     plot.title =
         "matchloc " + request.matcher + ": " + (sequence.id.empty() ? request.input : sequence.id);
+    plot.marks = heuristic_marks(result, options.heuristics.scale_source, stages);
     eval::write_trajectory_plot((dir / plot_name).string(), result.trajectory,
                                 has_truth ? &truths.back() : nullptr, gap_indices(result), plot);
     summary.written.push_back((dir / plot_name).string());

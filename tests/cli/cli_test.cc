@@ -170,6 +170,46 @@ TEST(Cli, SaveMatchesDrawsEveryPairOverItsFramesAndTheReportLinksIt) {
   for (const auto& pair : pairs_of(plain)) EXPECT_TRUE(pair["matches_image"].is_null());
 }
 
+// Pixels of exactly one colour (BGR), as the plot draws its marks' centres.
+int pixels_of(const cv::Mat& image, const cv::Vec3b& colour) {
+  int count = 0;
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) count += image.at<cv::Vec3b>(y, x) == colour;
+  }
+  return count;
+}
+
+// The plot marks the pairs that took a heuristic: a cross where nothing was measured, a dot
+// where the automatic scale source had to assume the length, nothing where every pair was
+// measured under the constant it was asked for.
+TEST(Cli, ThePlotMarksThePairsThatTookAHeuristic) {
+  const fs::path dir = matchloc::testing::temp_dir("cli-plot-marks");
+  const fs::path seq = dir / "seq";
+  ASSERT_EQ(run_cli("synth --seed 3 --frames 4 -q --out " + seq.string()).exit_code, 0);
+  // No camera height: the automatic source falls back to the constant on every pair.
+  nlohmann::json camera = nlohmann::json::parse(slurp(seq / "camera.json"));
+  camera.erase("mount");
+  write_file(seq / "camera.json", camera.dump());
+  const auto plot_of = [&](const std::string& name, const std::string& flags) {
+    const CliResult r = run_cli("run " + seq.string() + " --no-static-mask -q " + flags + " -o " +
+                                (dir / name).string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return cv::imread((dir / name / "trajectory.png").string(), cv::IMREAD_COLOR);
+  };
+  const cv::Vec3b cross(20, 20, 170), dot(0, 140, 255);  // PlotOptions' colours for the marks
+  const cv::Mat measured = plot_of("measured", "");
+  ASSERT_FALSE(measured.empty());
+  EXPECT_EQ(pixels_of(measured, cross), 0);
+  EXPECT_EQ(pixels_of(measured, dot), 0);
+  // Three pairs marked and the legend's entry: at least 25 pixels each.
+  const cv::Mat assumed = plot_of("assumed", "--scale-source auto");
+  EXPECT_GT(pixels_of(assumed, dot), 100);
+  EXPECT_EQ(pixels_of(assumed, cross), 0);
+  const cv::Mat turned = plot_of("turned", "--scale-source auto --min-confident 100000");
+  EXPECT_GT(pixels_of(turned, cross), 100);
+  EXPECT_EQ(pixels_of(turned, dot), 0);
+}
+
 TEST(Cli, FeaturesAreComputedOnceThenReadFromTheCache) {
   const fs::path dir = make_folder("cli-features", 4);
   const std::string base =
