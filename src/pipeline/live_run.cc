@@ -88,6 +88,7 @@ RunSummary run_live(const RunRequest& request, io::FrameFeed& feed,
   RunRequest live = request;
   live.input = feed.source();
   live.odometry.mask.detect_static_regions = false;  // recorded so, for a batch rerun to agree
+  create_out_dir(live.out_dir);  // before the first frame, so that a wrong path fails at once
   const std::unique_ptr<Matcher> matcher = make_matcher(live.matcher, live.matcher_options);
 
   std::optional<io::FedFrame> fed = feed.next(stop);
@@ -120,6 +121,7 @@ RunSummary run_live(const RunRequest& request, io::FrameFeed& feed,
       continue;
     }
     if (!stream) {
+      live.odometry.on_pair_measured = match_drawer(live, sequence, false);
       stream.emplace(sequence.camera, *matcher, live.odometry, std::vector<const PairStage*>{},
                      manual_mask(live.odometry.mask, gray.size()), sequence.source);
     }

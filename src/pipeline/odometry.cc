@@ -211,6 +211,10 @@ Pose OdometryStream::add(cv::Mat gray, double timestamp, std::size_t index, doub
   std::optional<PairReport> done =
       window_.push({index, timestamp, std::move(gray), std::move(features)}, std::move(pair));
   if (done) result_.pairs.push_back(std::move(*done));
+  if (options_.on_pair_measured) {
+    const auto& frames = window_.frames();
+    options_.on_pair_measured(frames[frames.size() - 2], frames.back(), window_.pairs().back());
+  }
   start = Clock::now();
   heuristics_.process(window_, camera_);
   if (scale_) scale_->process(window_, camera_);

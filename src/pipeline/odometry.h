@@ -44,6 +44,11 @@ struct OdometryOptions {
   std::size_t window_frames = 2;
   // Called after each pair with (pairs done, pairs total).
   std::function<void(std::size_t, std::size_t)> on_progress;
+  // Called once per pair as it enters the window, measured and before any stage, while both of
+  // its frames are held: to look at what the pair rests on (its matches over the two images)
+  // without keeping every frame for the end of the run.
+  std::function<void(const WindowFrame& from, const WindowFrame& to, const WindowPair& pair)>
+      on_pair_measured;
   // Throws InputError naming the option that is out of range.
   void validate() const;
 };
@@ -99,11 +104,12 @@ class OdometryStream {
   const std::vector<const PairStage*> stages_;
   const cv::Mat mask_;
   const std::string source_;
+  // Before scale_: its construction may add a warning.
+  OdometryResult result_;  // the pairs that left the window, the warnings
   const HeuristicStage heuristics_;
   std::optional<ScaleStage> scale_;
   bool solved_window_ = false;  // the automatic scale, solved over its window
   FrameWindow window_;
-  OdometryResult result_;  // the pairs that left the window, the warnings
   std::vector<double> stamps_;
   bool finished_ = false;
 };

@@ -5,11 +5,14 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "core/error.h"
 #include "eval/plot.h"
 #include "eval/report.h"
+#include "io/image.h"
 #include "pipeline/camera_estimation.h"
+#include "pipeline/match_images.h"
 #include "pipeline/progress.h"
 #include "pipeline/run_config.h"
 
@@ -46,7 +49,24 @@ double total_ms(const PairTimings& t) {
   return t.decode_ms + t.features_ms + t.match_ms + t.estimate_ms + t.stages_ms;
 }
 
-json pair_json(const io::Sequence& sequence, const PairReport& pair) {
+// A frame's name as a file name: without its extension, its folders joined by '_'.
+std::string file_stem(const std::string& name) {
+  std::string stem = fs::path(name).replace_extension().string();
+  std::replace(stem.begin(), stem.end(), '/', '_');
+  return stem;
+}
+
+// Where the picture of a pair's matches lies, relative to OUT: FOLDER/<from>-<to>.jpg.
+std::string matches_image(const std::string& folder, const io::Sequence& sequence,
+                          const PairReport& pair) {
+  return (fs::path(folder) / (file_stem(sequence.frames[pair.from].name) + "-" +
+                              file_stem(sequence.frames[pair.to].name) + ".jpg"))
+      .string();
+}
+
+// `matches_folder`: where the pictures of the matches lie, relative to OUT (empty: none saved).
+json pair_json(const io::Sequence& sequence, const PairReport& pair,
+               const std::string& matches_folder) {
   const TwoViewResult& measured = pair.two_view;
   json geometry = nullptr;
   if (measured.geometry) {
@@ -89,6 +109,9 @@ json pair_json(const io::Sequence& sequence, const PairReport& pair) {
           {"measured", geometry},
           {"rotation_deg", rotation_angle(pose.R) * 180.0 / kPi},
           {"translation_m", pose.t.norm()},
+          {"matches_image", matches_folder.empty()
+                                ? json(nullptr)
+                                : json(matches_image(matches_folder, sequence, pair))},
           {"ms",
            {{"decode", pair.timings.decode_ms},
             {"features", pair.timings.features_ms},
@@ -97,12 +120,13 @@ json pair_json(const io::Sequence& sequence, const PairReport& pair) {
             {"stages", pair.timings.stages_ms}}}};
 }
 
-json sequence_json(const io::Sequence& sequence, const OdometryResult& result) {
+json sequence_json(const io::Sequence& sequence, const OdometryResult& result,
+                   const std::string& matches_folder) {
   json pairs = json::array();
   std::vector<double> decode, features, match, estimate, total;
   std::map<std::string, int> paths;
   for (const PairReport& pair : result.pairs) {
-    pairs.push_back(pair_json(sequence, pair));
+    pairs.push_back(pair_json(sequence, pair, matches_folder));
     decode.push_back(pair.timings.decode_ms);
     features.push_back(pair.timings.features_ms);
     match.push_back(pair.timings.match_ms);
@@ -128,6 +152,18 @@ json sequence_json(const io::Sequence& sequence, const OdometryResult& result) {
             {"total", median(total)}}},
           {"warnings", result.warnings},
           {"pairs", pairs}};
+}
+
+// OUT's name for one sequence's output: `stem` + `extension`, with the sequence's id after the
+// stem when the run has several.
+std::string per_sequence(const std::string& stem, const std::string& extension,
+                         const io::Sequence& sequence, bool several) {
+  return several ? stem + "_" + sequence.id + extension : stem + extension;
+}
+
+// Where a sequence's match pictures go, relative to OUT; empty without --save-matches.
+std::string matches_folder(const RunRequest& request, const io::Sequence& sequence, bool several) {
+  return request.save_matches ? per_sequence("matches", "", sequence, several) : std::string();
 }
 
 void write_json(const fs::path& path, const json& value) {
@@ -166,6 +202,35 @@ std::vector<std::size_t> gap_indices(const OdometryResult& result) {
   return gaps;
 }
 
+// The estimate's poses whose pair took a heuristic: the no-overlap rotation where nothing was
+// measured; an assumed length (the constant, a speed) where the run asked for a measured one,
+// from the ground or automatic scale source (under const or speed every length is assumed, by
+// choice, and a mark on every pose would say nothing). A pair that one of the run's `stages`
+// amended has that stage's pose instead and is not marked.
+std::vector<eval::PlotMark> heuristic_marks(const OdometryResult& result, ScaleSource source,
+                                            const std::vector<const PairStage*>& stages) {
+  std::set<std::string> later;
+  for (const PairStage* stage : stages) later.insert(stage->name());
+  const bool measured_scale = source == ScaleSource::ground || source == ScaleSource::automatic;
+  std::vector<eval::PlotMark> marks;
+  for (std::size_t k = 0; k < result.pairs.size(); ++k) {
+    const PairReport& pair = result.pairs[k];
+    if (std::any_of(pair.amended_by.begin(), pair.amended_by.end(),
+                    [&](const std::string& stage) { return later.count(stage) > 0; }))
+      continue;
+    const ScaleOrigin origin = pair.pose.scale_origin;
+    const std::size_t end = k + 1;  // pair k joins the estimate's poses k and k + 1
+    if (pair.pose.path == PosePath::no_overlap || pair.pose.path == PosePath::degenerate) {
+      marks.push_back({end, eval::PlotMarkKind::rotation_heuristic});
+    } else if (measured_scale && pair.pose.path == PosePath::essential &&
+               (origin == ScaleOrigin::constant || origin == ScaleOrigin::speed ||
+                origin == ScaleOrigin::recent_speed)) {
+      marks.push_back({end, eval::PlotMarkKind::assumed_length});
+    }
+  }
+  return marks;
+}
+
 // Estimates the focal length where the input gives none, and says where the timestamps and
 // the camera came from (with the reader's warnings).
 std::vector<std::string> resolve_inputs(io::Sequence& sequence, const Matcher& matcher) {
@@ -195,6 +260,19 @@ void create_out_dir(const std::string& out_dir) {
   if (ec) throw InputError(out_dir, "cannot create the output folder: " + ec.message());
 }
 
+std::function<void(const WindowFrame&, const WindowFrame&, const WindowPair&)> match_drawer(
+    const RunRequest& request, const io::Sequence& sequence, bool several) {
+  const std::string folder = matches_folder(request, sequence, several);
+  if (folder.empty()) return {};
+  const fs::path dir(request.out_dir);
+  create_out_dir((dir / folder).string());
+  return [dir, folder, &sequence](const WindowFrame& from, const WindowFrame& to,
+                                  const WindowPair& pair) {
+    io::write_image((dir / matches_image(folder, sequence, pair.report)).string(),
+                    draw_pair_matches(from.gray, to.gray, pair.matches, pair.report.two_view));
+  };
+}
+
 RunSummary run_to_folder(const RunRequest& request, const std::vector<const PairStage*>& stages) {
   io::ReadOptions read = request.read;
   read.allow_unknown_focal = true;  // estimated below, with the run's matcher
@@ -213,21 +291,23 @@ RunSummary run_to_folder(const RunRequest& request, const std::vector<const Pair
                       sequence.frames.size() - 1, !request.quiet);
     OdometryOptions options = request.odometry;
     options.on_progress = [&progress](std::size_t done, std::size_t) { progress.update(done); };
+    options.on_pair_measured = match_drawer(request, sequence, sequences.size() > 1);
     results.push_back(run_odometry(sequence, *matcher, options, stages));
     progress.finish();
   }
-  return write_run_folder(request, sequences, std::move(results), matcher->weights_file());
+  return write_run_folder(request, sequences, results, matcher->weights_file(), stages);
 }
 
 RunSummary write_run_folder(const RunRequest& request, const std::vector<io::Sequence>& sequences,
                             const std::vector<OdometryResult>& results,
-                            const std::string& weights_file) {
+                            const std::string& weights_file,
+                            const std::vector<const PairStage*>& stages) {
   create_out_dir(request.out_dir);
   const fs::path dir(request.out_dir);
+  const bool several = sequences.size() > 1;
   RunSummary summary;
   for (const io::Sequence& sequence : sequences) {
-    const std::string name =
-        sequences.size() == 1 ? "camera.json" : "camera_" + sequence.id + ".json";
+    const std::string name = per_sequence("camera", ".json", sequence, several);
     io::write_camera_json((dir / name).string(), sequence.camera);
     summary.written.push_back((dir / name).string());
   }
@@ -239,17 +319,19 @@ RunSummary write_run_folder(const RunRequest& request, const std::vector<io::Seq
   for (std::size_t s = 0; s < sequences.size(); ++s) {
     const io::Sequence& sequence = sequences[s];
     const OdometryResult& result = results[s];
+    const std::string matches = matches_folder(request, sequence, several);
+    if (!matches.empty()) summary.written.push_back((dir / matches).string() + "/");
     summary.pairs += result.pairs.size();
     summary.warnings.insert(summary.warnings.end(), result.warnings.begin(), result.warnings.end());
-    report["sequences"].push_back(sequence_json(sequence, result));
+    report["sequences"].push_back(sequence_json(sequence, result, matches));
     estimates.push_back(result.trajectory);
     const bool has_truth = sequence.ground_truth.has_value();
     if (has_truth) truths.push_back(ground_truth_at(sequence, result));
-    const std::string plot_name =
-        sequences.size() == 1 ? "trajectory.png" : "trajectory_" + sequence.id + ".png";
+    const std::string plot_name = per_sequence("trajectory", ".png", sequence, several);
     eval::PlotOptions plot;
     plot.title =
         "matchloc " + request.matcher + ": " + (sequence.id.empty() ? request.input : sequence.id);
+    plot.marks = heuristic_marks(result, request.odometry.heuristics.scale_source, stages);
     eval::write_trajectory_plot((dir / plot_name).string(), result.trajectory,
                                 has_truth ? &truths.back() : nullptr, gap_indices(result), plot);
     summary.written.push_back((dir / plot_name).string());
