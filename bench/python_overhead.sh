@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # bench/python_overhead.sh: what the Python module costs over the CLI on the same run: KITTI 07
-# at 1 Hz (every 10th frame, 16 frames, sift, the mean speed), `matchloc run` against
-# `matchloc.run(...)` from Debian's python3, each REPEATS times in turn; prints the median wall
-# times and their ratio.
+# frames 0-159, every EVERY-th (10: at 1 Hz, 16 frames; sift, the mean speed), `matchloc run`
+# against `matchloc.run(...)` from Debian's python3 (interpreter and NumPy start included), each
+# REPEATS times in turn; prints the median wall times and their ratio.
 #
-# usage: bench/python_overhead.sh [BUILD_DIR] [REPEATS]   (default: build 3)
+# usage: bench/python_overhead.sh [BUILD_DIR] [REPEATS] [EVERY]   (default: build 3 10)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 repeats=${2:-3}
+every=${3:-10}
 kitti=${MATCHLOC_SHARED:-../shared}/data/kitti/sequences/07
 for need in "$build/bin/matchloc" "$kitti/times.txt"; do
   [[ -e $need ]] || { echo "bench/python_overhead.sh: $need is missing" >&2; exit 2; }
@@ -24,11 +25,11 @@ seconds() {
 }
 cli=() python=()
 for ((i = 0; i < repeats; i++)); do
-  cli+=("$(seconds "$build/bin/matchloc" run "$kitti" --every 10 --speed 6.08 -q -o "$work/cli")")
+  cli+=("$(seconds "$build/bin/matchloc" run "$kitti" --every "$every" --speed 6.08 -q -o "$work/cli")")
   python+=("$(seconds env PYTHONPATH="$build/python" /usr/bin/python3 -c \
-    "import matchloc; matchloc.run('$kitti', '$work/py', every=10, speed=6.08)")")
+    "import matchloc; matchloc.run('$kitti', '$work/py', every=$every, speed=6.08)")")
 done
 median() { printf '%s\n' "$@" | sort -g | sed -n "$(( ($# + 1) / 2 ))p"; }
 c=$(median "${cli[@]}") p=$(median "${python[@]}")
-echo "KITTI 07 at 1 Hz, sift, $(nproc) cores, median of $repeats: CLI ${c} s, Python ${p} s," \
+echo "KITTI 07 every $every, sift, $(nproc) cores, median of $repeats: CLI ${c} s, Python ${p} s," \
   "Python / CLI = $(awk -v p="$p" -v c="$c" 'BEGIN { printf "%.4f", p / c }')"

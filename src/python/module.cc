@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/error.h"
@@ -18,6 +19,7 @@
 #include "io/image.h"
 #include "io/sequence.h"
 #include "matchers/factory.h"
+#include "matching/allocator.h"
 #include "pipeline/odometry.h"
 #include "pipeline/run_output.h"
 
@@ -336,6 +338,13 @@ PYBIND11_MODULE(matchloc, m) {
       "the first frame's camera, with OpenCV's camera axes (x right, y down, z forward), in "
       "metres. Images are uint8 (H, W) gray or (H, W, 3) RGB arrays. Errors in what is given "
       "raise ValueError.";
+  // As the matchloc executable does at its start: freed blocks kept for reuse (the matchers'
+  // large buffers would otherwise fault their pages in again for every frame: SIFT takes 40 %
+  // longer), and the thread counts set, never left to the libraries' defaults.
+  matchloc::keep_freed_memory_for_reuse();
+  matchloc::configure_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  m.def("set_threads", &matchloc::configure_threads, "threads"_a,
+        "The worker threads of OpenCV, the BLAS library and LibTorch (default: one per core).");
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
