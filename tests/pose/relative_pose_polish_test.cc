@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "core/pose.h"
@@ -78,6 +79,37 @@ TEST(PolishRelativePose, OutliersAmongTheInliersBarelyPull) {
   const RelativePose plain = polish_relative_pose(perturbed(truth), rays, 1.0);
   EXPECT_LT(rotation_error(robust.R, truth.R), 0.2 * rotation_error(plain.R, truth.R));
   EXPECT_LT(direction_error(robust.t, truth.t), 0.2 * direction_error(plain.t, truth.t));
+}
+
+// Noisy correspondences (1 px at f = 700), where the Sampson distances do not vanish at the
+// optimum, so that the derivative of their denominators counts (with exact ones it is multiplied
+// by zero): the polish must end at a minimum, where no small step of the rotation or the
+// direction lowers the cost by more than 1e-5 of it (measured: 1.5e-7; with that term's sign
+// flipped, 1.1e-4).
+TEST(PolishRelativePose, EndsAtAMinimumOfNoisyCorrespondences) {
+  std::mt19937 rng(5);
+  const RelativePose truth = motion();
+  Rays rays = exact_rays(truth, 200, rng);
+  std::normal_distribution<double> noise(0, 1.0 / 700);
+  for (Eigen::Index i = 0; i < rays.size(); ++i) {
+    rays.a.col(i).head<2>() += Eigen::Vector2d(noise(rng), noise(rng));
+    rays.b.col(i).head<2>() += Eigen::Vector2d(noise(rng), noise(rng));
+  }
+  const double loss = 2.0 / 700;
+  const RelativePose polished = polish_relative_pose(perturbed(truth), rays, loss);
+  const double cost = robust_sampson_cost(polished, rays, loss);
+  double lowest = cost;
+  for (int axis = 0; axis < 3; ++axis) {
+    for (double h : {-1e-4, -1e-5, 1e-5, 1e-4}) {
+      RelativePose moved = polished;
+      moved.R = rotation_about(Eigen::Vector3d::Unit(axis), h) * polished.R;
+      lowest = std::min(lowest, robust_sampson_cost(moved, rays, loss));
+      moved = polished;
+      moved.t = (polished.t + h * Eigen::Vector3d::Unit(axis)).normalized();
+      lowest = std::min(lowest, robust_sampson_cost(moved, rays, loss));
+    }
+  }
+  EXPECT_LT((cost - lowest) / cost, 1e-5);
 }
 
 TEST(PolishRelativePose, LeavesTooFewCorrespondencesAlone) {

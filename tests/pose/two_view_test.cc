@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "pose/heuristics.h"
+#include "pose/relative_pose_polish.h"
 #include "synthetic_views.h"
 
 namespace matchloc {
@@ -101,6 +102,47 @@ TEST(TwoView, InlierIndicesNameTheCallersMatches) {
   std::vector<int> expected(150);
   for (int i = 0; i < 150; ++i) expected[static_cast<std::size_t>(i)] = 20 + i;
   EXPECT_EQ(result.geometry->inliers, expected);
+}
+
+// 60 of 150 exact matches moved off their epipolar lines to a Sampson distance of 1.3-1.7 times
+// the 0.9 px threshold: the robust estimator counts at most a sixth of them (its E is that of a
+// sample, not the truth: 3 measured), the final inlier set none, and the 90 others are all kept;
+// a threshold twice as wide takes nearly all (49 measured).
+TEST(TwoView, MatchesJustPastTheThresholdAreOutliers) {
+  const Camera camera = kitti_camera();
+  testing::SyntheticPair pair = clean_pair(4, camera);
+  const TwoViewOptions options;
+  const Eigen::Matrix3d E = essential_matrix({pair.b_from_a.R, pair.b_from_a.t});
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> factor(1.3, 1.7);
+  const auto ray = [&](const cv::Point2f& p) {
+    return Eigen::Vector3d((p.x - camera.cx) / camera.fx, (p.y - camera.cy) / camera.fy, 1);
+  };
+  for (std::size_t i = 0; i < 60; ++i) {
+    Match& m = pair.matches[2 * i];  // every other one of the first 120
+    // The normal of b's epipolar line, then the step along it that gives the wanted distance
+    // (the Sampson distance is linear in a step along the normal, up to its denominator).
+    const Eigen::Vector3d line = E * ray(m.a);
+    const Eigen::Vector2d normal = line.head<2>().normalized();
+    const double target_px = factor(rng) * options.ransac.threshold_px * (i % 2 ? 1 : -1);
+    const auto distance_px = [&](double step) {
+      const cv::Point2f b(m.b.x + static_cast<float>(step * normal.x()),
+                          m.b.y + static_cast<float>(step * normal.y()));
+      Rays rays{ray(m.a), ray(b)};
+      return sampson_distances(E, rays)[0] * camera.fx;
+    };
+    const double step = target_px / distance_px(1.0);
+    ASSERT_NEAR(distance_px(step), target_px, 0.02) << i;
+    m.b.x += static_cast<float>(step * normal.x());
+    m.b.y += static_cast<float>(step * normal.y());
+  }
+  const TwoViewResult result = estimate_two_view(pair.matches, camera, options);
+  ASSERT_TRUE(result.geometry);
+  EXPECT_LE(result.estimator_inliers, 100);
+  EXPECT_GE(result.estimator_inliers, 85);
+  const std::vector<int>& inliers = result.geometry->inliers;
+  EXPECT_EQ(inliers.size(), 90u);
+  for (int i : inliers) EXPECT_TRUE(i >= 120 || i % 2 == 1) << i << " is off its line";
 }
 
 TEST(TwoView, TooFewConfidentMatchesMeasureNothing) {
