@@ -147,6 +147,7 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
         {"assumed_sigma", sc.assumed_sigma},
         {"whole_sequence", sc.whole_sequence},
         {"prior_sigma", sc.prior_sigma},
+        {"max_speed_change", sc.max_speed_change},
         {"window_frames", sc.window_frames}}},
       {"mount", o.mount
                     ? json{{"height_m", o.mount->height_m}, {"down", vector_json(o.mount->down)}}
@@ -303,6 +304,7 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
     o.mount = m;
   } else {
     top.child("mount");
+  scale.read("max_speed_change", sc.max_speed_change);
   }
 
   ObjectReader mask = top.child("mask");

@@ -224,7 +224,7 @@ std::vector<eval::PlotMark> heuristic_marks(const OdometryResult& result, ScaleS
       marks.push_back({end, eval::PlotMarkKind::rotation_heuristic});
     } else if (measured_scale && pair.pose.path == PosePath::essential &&
                (origin == ScaleOrigin::constant || origin == ScaleOrigin::speed ||
-                origin == ScaleOrigin::recent_speed)) {
+                origin == ScaleOrigin::recent_speed || origin == ScaleOrigin::sequence_speed)) {
       marks.push_back({end, eval::PlotMarkKind::assumed_length});
     }
   }

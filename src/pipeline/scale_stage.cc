@@ -38,13 +38,21 @@ std::vector<ChainPair> chain_of(const std::vector<const PairReport*>& pairs,
     if (k == 0) continue;
     const PairReport& before = *pairs[k - 1];
     if (before.pose.path == PosePath::stationary || before.to != r.from) continue;
-    if (r.carried && r.carried->confident) {
+    const bool timed = r.dt > 0 && before.dt > 0 && std::isfinite(r.dt) && std::isfinite(before.dt);
+    // A measured ratio that would change the speed by more than max_speed_change from one pair
+    // to the next is a wrong one (two points on a moving car, say): a weak ratio that no ground
+    // plane contradicts would otherwise carry it into every pair it links.
+    const bool plausible =
+        r.carried && r.carried->ratio > 0 &&
+        (!timed || std::abs(std::log(r.carried->ratio * before.dt / r.dt)) <=
+                       std::log(o.max_speed_change));
+    if (plausible && r.carried->confident) {
       chain[k].ratio = ChainMeasurement{r.carried->ratio,
                                         std::max(r.carried->standard_error, o.carried_sigma)};
-    } else if (r.carried && r.carried->points >= 2 && r.carried->ratio > 0) {
+    } else if (plausible && r.carried->points >= 2) {
       chain[k].ratio = ChainMeasurement{r.carried->ratio,
                                         std::max(r.carried->standard_error, o.weak_ratio_sigma)};
-    } else if (r.dt > 0 && before.dt > 0 && std::isfinite(r.dt) && std::isfinite(before.dt)) {
+    } else if (timed) {
       chain[k].ratio = ChainMeasurement{r.dt / before.dt, o.assumed_sigma};
     }
   }
@@ -73,6 +81,7 @@ void ScaleOptions::validate() const {
   if (!(ground_sigma > 0) || !(carried_sigma > 0) || !(weak_ratio_sigma > 0) ||
       !(assumed_sigma > 0) || !(prior_sigma > 0))
     throw InputError("scale options", "the sigmas must be positive");
+  if (!(max_speed_change > 1)) throw InputError("scale.max_speed_change", "must be above 1");
   if (window_frames < 3) throw InputError("scale.window_frames", "must be at least 3");
 }
 
@@ -150,7 +159,41 @@ void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& o
     reports.push_back(&p);
     targets.push_back(&p);
   }
-  apply_chain(solve_scale_chain(chain_of(reports, options), options.chain), targets, "scale");
+  std::vector<ChainPair> chain = chain_of(reports, options);
+  std::vector<std::optional<double>> lengths = solve_scale_chain(chain, options.chain);
+  apply_chain(lengths, targets, "scale");
+  // The runs of measured pairs that no ground plane reaches (between two stops, say) take the
+  // median of the metric speeds solved elsewhere in the sequence as a weak length each, which
+  // their ratios then shape, instead of the constant.
+  std::vector<double> speeds;
+  for (std::size_t k = 0; k < pairs.size(); ++k)
+    if (lengths[k] && pairs[k].pose.path == PosePath::essential && pairs[k].dt > 0)
+      speeds.push_back(*lengths[k] / pairs[k].dt);
+  if (speeds.empty()) return;
+  auto mid = speeds.begin() + static_cast<std::ptrdiff_t>(speeds.size() / 2);
+  std::nth_element(speeds.begin(), mid, speeds.end());
+  std::vector<PairReport*> unreached;
+  std::vector<ChainPair> rest;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    PairReport& r = pairs[k];
+    // Measured directions only, and no gaps: over a gap the vehicle may have stopped or turned,
+    // and a length along a direction that is only assumed errs by more the longer it is.
+    if (lengths[k] || r.pose.path != PosePath::essential || r.gap ||
+        r.pose.scale_origin == ScaleOrigin::speed)
+      continue;
+    ChainPair link = chain[k];
+    if (rest.empty() || unreached.back() != &pairs[k - 1]) link.ratio.reset();  // a new run
+    if (r.dt > 0 && std::isfinite(r.dt))
+      link.absolute = ChainMeasurement{*mid * r.dt, options.assumed_sigma};
+    unreached.push_back(&r);
+    rest.push_back(link);
+  }
+  const std::vector<std::optional<double>> assumed = solve_scale_chain(rest, options.chain);
+  for (std::size_t k = 0; k < unreached.size(); ++k) {
+    if (!assumed[k]) continue;
+    set_length(*unreached[k], *assumed[k]);
+    unreached[k]->pose.scale_origin = ScaleOrigin::sequence_speed;
+  }
 }
 
 }  // namespace matchloc

@@ -27,6 +27,9 @@ struct ScaleOptions {
   double weak_ratio_sigma = 0.15;  // a ratio from fewer shared points than carried.min_points
   double assumed_sigma = 0.3;      // a constant speed assumed between two pairs; a recent speed
   double prior_sigma = 0.05;       // of the oldest pair's earlier estimate, where measured
+  // The largest factor by which the speed may change from one pair to the next: a measured
+  // ratio beyond it is dropped (the intervals' ratio is assumed instead).
+  double max_speed_change = 3.0;
   // After the whole sequence, its lengths solved again all at once (run_odometry), so that a
   // ground plane seen late also corrects pairs that left the window before it.
   bool whole_sequence = true;

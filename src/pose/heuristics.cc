@@ -9,7 +9,8 @@ namespace {
 
 // In the order of the enums.
 constexpr const char* kScaleSourceNames[] = {"const", "speed", "ground", "auto"};
-constexpr const char* kScaleOriginNames[] = {"const", "speed", "ground", "carried", "recent_speed"};
+constexpr const char* kScaleOriginNames[] = {"const",   "speed",        "ground",
+                                             "carried", "recent_speed", "sequence_speed"};
 constexpr const char* kPathNames[] = {"essential", "stationary", "no_overlap", "degenerate"};
 
 }  // namespace

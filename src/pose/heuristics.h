@@ -23,8 +23,10 @@ std::string to_string(ScaleSource source);
 
 // Where one pair's magnitude came from: "const", "speed", "ground", "carried" (ratios of shared
 // points from pairs that see the ground), "recent_speed" (no ground plane within reach: the last
-// metric length, carried by a ratio where one was measured, else its speed times dt).
-enum class ScaleOrigin { constant, speed, ground, carried, recent_speed };
+// metric length, carried by a ratio where one was measured, else its speed times dt),
+// "sequence_speed" (no ground plane reaches it over the whole sequence, after a stop say: the
+// sequence's median metric speed times dt, shaped by the ratios measured around it).
+enum class ScaleOrigin { constant, speed, ground, carried, recent_speed, sequence_speed };
 std::string to_string(ScaleOrigin origin);
 
 // The no-overlap heuristic: a rotation of `angle` about this camera axis (camera y for a

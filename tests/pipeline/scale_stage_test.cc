@@ -1,0 +1,86 @@
+// The lengths of a sequence's pairs solved from the evidence the scale stage left on them
+// (solve_sequence_scales), on chains built by hand: what each piece of evidence may and may not
+// move.
+#include "pipeline/scale_stage.h"
+
+#include <gtest/gtest.h>
+
+namespace matchloc {
+namespace {
+
+// A measured pair k -> k + 1, one second long, 10 m along -z as the constant left it.
+PairReport measured_pair(std::size_t k) {
+  PairReport pair;
+  pair.from = k;
+  pair.to = k + 1;
+  pair.dt = 1.0;
+  pair.pose.path = PosePath::essential;
+  pair.pose.scale_origin = ScaleOrigin::constant;
+  pair.pose.pose.t = Eigen::Vector3d(0, 0, -10);
+  return pair;
+}
+
+void see_ground(PairReport& pair, double length_m) {
+  GroundPlaneFit fit;
+  fit.scale = length_m;
+  fit.confident = true;
+  fit.standard_error = 0.02;
+  pair.ground = fit;
+}
+
+void carry(PairReport& pair, double ratio, int points, bool confident) {
+  CarriedScale carried;
+  carried.ratio = ratio;
+  carried.points = points;
+  carried.standard_error = 0.01;
+  carried.confident = confident;
+  pair.carried = carried;
+}
+
+// Pairs 0-2 see no ground and are tied to the rest only by the ratio of pair 3, measured on two
+// points: 0.007, a speed falling 140-fold in a second. Pairs 3-5 see the road at 4 m a pair.
+TEST(SequenceScales, DropARatioThatNoVehicleCouldDrive) {
+  std::vector<PairReport> pairs;
+  for (std::size_t k = 0; k < 6; ++k) pairs.push_back(measured_pair(k));
+  for (std::size_t k = 1; k < 3; ++k) carry(pairs[k], 1.0, 30, true);
+  carry(pairs[3], 0.007, 2, false);
+  for (std::size_t k = 3; k < 6; ++k) see_ground(pairs[k], 4.0);
+  solve_sequence_scales(pairs, ScaleOptions{});
+  // The intervals' ratio stands in for it: the lengths before follow the ones after.
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_NEAR(pairs[k].pose.pose.t.norm(), 4.0, 1.5) << "pair " << k;
+    EXPECT_EQ(pairs[k].pose.scale_origin, ScaleOrigin::carried);
+  }
+  // A plausible weak ratio still counts: 1.5 (weak, sigma 0.15) puts pairs 0-2 below the rest.
+  carry(pairs[3], 1.5, 3, false);
+  solve_sequence_scales(pairs, ScaleOptions{});
+  EXPECT_LT(pairs[2].pose.pose.t.norm(), 3.5);
+  EXPECT_GT(pairs[2].pose.pose.t.norm(), 2.0);
+}
+
+// A stop (stationary pairs) splits the chain: the measured pairs after it that see no ground
+// take the median metric speed of the rest, 4 m/s, times their intervals, shaped by their
+// ratios; a gap
+// keeps the fallback; the stop stays still.
+TEST(SequenceScales, RunsNoGroundReachesTakeTheSequencesMedianSpeed) {
+  std::vector<PairReport> pairs;
+  for (std::size_t k = 0; k < 9; ++k) pairs.push_back(measured_pair(k));
+  for (std::size_t k = 0; k < 4; ++k) see_ground(pairs[k], 4.0);
+  pairs[4].pose.path = PosePath::stationary;
+  pairs[4].pose.pose.t.setZero();
+  pairs[6].dt = 2.0;  // twice as long, and measured so
+  carry(pairs[6], 2.0, 40, true);
+  pairs[8].dt = 30.0;
+  pairs[8].gap = true;
+  solve_sequence_scales(pairs, ScaleOptions{});
+  EXPECT_NEAR(pairs[5].pose.pose.t.norm(), 4.0, 0.5);
+  EXPECT_EQ(pairs[5].pose.scale_origin, ScaleOrigin::sequence_speed);
+  EXPECT_NEAR(pairs[6].pose.pose.t.norm() / pairs[5].pose.pose.t.norm(), 2.0, 0.05);
+  EXPECT_EQ(pairs[8].pose.scale_origin, ScaleOrigin::constant);
+  EXPECT_DOUBLE_EQ(pairs[8].pose.pose.t.norm(), 10.0);
+  EXPECT_EQ(pairs[4].pose.pose.t.norm(), 0.0);
+  EXPECT_EQ(pairs[0].pose.scale_origin, ScaleOrigin::ground);
+}
+
+}  // namespace
+}  // namespace matchloc
