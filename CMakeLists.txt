@@ -42,6 +42,18 @@ if(MATCHLOC_WITH_TORCH)
   endif()
 endif()
 
+# Bundle adjustment (src/ba/bundle_adjustment.cc) runs on Ceres; without it `--ba` is refused
+# with a clear line and everything else builds and tests.
+option(MATCHLOC_WITH_CERES "Build the bundle adjustment (Ceres)" ON)
+if(MATCHLOC_WITH_CERES)
+  find_package(Ceres 2 QUIET)
+  if(NOT Ceres_FOUND)
+    message(FATAL_ERROR "Ceres was not found: install it with scripts/install-deps.sh "
+                        "(Debian's libceres-dev), or configure with -DMATCHLOC_WITH_CERES=OFF "
+                        "to build without bundle adjustment")
+  endif()
+endif()
+
 # The Python module (src/python). Debian's pybind11 and NumPy serve Debian's interpreter, which a
 # pyenv or venv earlier on PATH would hide; instrumented builds leave it out (the interpreter
 # would need the sanitizer runtime preloaded).

@@ -15,6 +15,8 @@ packages=(
   libtorch-dev libopenblas0-pthread
   # tools/convert_weights.py turns official .pth/.ckpt checkpoints into safetensors.
   python3-torch python3-numpy
+  # Bundle adjustment (src/ba/window_ba.cc; optional at build time, as LibTorch is).
+  libceres-dev
   # The Python module (src/python), built for Debian's python3.
   pybind11-dev python3-dev
   # fuzz/run.sh (.ci/run): clang with libFuzzer and the sanitizers' runtimes.

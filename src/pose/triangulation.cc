@@ -9,7 +9,6 @@
 #include "core/pose.h"
 
 namespace matchloc {
-namespace {
 
 std::vector<cv::Point2f> undistorted(const std::vector<cv::Point2f>& pixels, const Camera& camera) {
   std::vector<cv::Point2f> out;
@@ -17,10 +16,8 @@ std::vector<cv::Point2f> undistorted(const std::vector<cv::Point2f>& pixels, con
   const cv::Matx33d K(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
   const cv::Mat dist(1, 5, CV_64F, const_cast<double*>(camera.dist.data()));
   cv::undistortPoints(pixels, out, K, camera.has_distortion() ? dist : cv::Mat());
-  return out;  // normalised coordinates
+  return out;
 }
-
-}  // namespace
 
 void TriangulationOptions::validate() const {
   if (!(max_reprojection_px > 0))

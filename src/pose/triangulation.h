@@ -13,6 +13,9 @@
 
 namespace matchloc {
 
+// Pixels to undistorted normalised camera coordinates (z = 1).
+std::vector<cv::Point2f> undistorted(const std::vector<cv::Point2f>& pixels, const Camera& camera);
+
 struct TriangulationOptions {
   double max_reprojection_px = 2.0;  // in both images
   double min_parallax_deg = 0.5;     // the rays' angle; smaller: the depth is mostly noise

@@ -1,0 +1,229 @@
+#include "ba/bundle_adjustment.h"
+
+#include <ceres/gradient_checker.h>
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "ba/bundle_costs.h"
+#include "ba/tracks.h"
+#include "core/pose.h"
+#include "support/cameras.h"
+
+namespace matchloc {
+namespace {
+
+// A street seen by `frames` cameras 8 m apart along z, turning slightly: points 5-60 m ahead of
+// the first, each projected exactly (plus `noise_px`) into every frame that has it in front and
+// in the image. Pair k's matches carry the point's id as both feature indices, so the tracks
+// are exact.
+struct Scene {
+  Camera camera = testing::kitti_camera();
+  std::vector<Pose> camera_from_world;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<std::vector<Match>> matches;
+  std::vector<std::vector<int>> inliers;
+};
+
+Scene street(std::size_t frames, double noise_px) {
+  Scene scene;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> lateral(-15, 15), height(-4, 1.6), ahead(5, 60);
+  std::normal_distribution<double> noise(0, noise_px);
+  for (std::size_t f = 0; f < frames; ++f) {
+    const Eigen::Matrix3d R = rotation_about(Eigen::Vector3d::UnitY(), 0.02 * f);
+    const Eigen::Vector3d centre(0.3 * f, 0.0, 8.0 * f);
+    scene.camera_from_world.push_back({R, -R * centre});
+  }
+  for (int i = 0; i < 400; ++i)
+    scene.points.emplace_back(lateral(rng), height(rng), 8.0 * frames + ahead(rng) - 40);
+  const Camera& c = scene.camera;
+  const auto project = [&](const Pose& pose, const Eigen::Vector3d& X, cv::Point2f& pixel) {
+    const Eigen::Vector3d p = pose * X;
+    if (p.z() < 1) return false;
+    pixel = cv::Point2f(static_cast<float>(c.fx * p.x() / p.z() + c.cx + noise(rng)),
+                        static_cast<float>(c.fy * p.y() / p.z() + c.cy + noise(rng)));
+    return pixel.x >= 0 && pixel.y >= 0 && pixel.x < c.width && pixel.y < c.height;
+  };
+  for (std::size_t k = 0; k + 1 < frames; ++k) {
+    scene.matches.emplace_back();
+    scene.inliers.emplace_back();
+    for (std::size_t i = 0; i < scene.points.size(); ++i) {
+      Match m;
+      if (!project(scene.camera_from_world[k], scene.points[i], m.a) ||
+          !project(scene.camera_from_world[k + 1], scene.points[i], m.b))
+        continue;
+      m.index_a = m.index_b = static_cast<int>(i);
+      scene.inliers.back().push_back(static_cast<int>(scene.matches.back().size()));
+      scene.matches.back().push_back(m);
+    }
+  }
+  return scene;
+}
+
+std::vector<PairInliers> pair_inliers(const Scene& scene) {
+  std::vector<PairInliers> pairs;
+  for (std::size_t k = 0; k < scene.matches.size(); ++k)
+    pairs.push_back({&scene.matches[k], &scene.inliers[k]});
+  return pairs;
+}
+
+// The mean over frames of the rotation error and of the centre's distance from the truth.
+std::pair<double, double> pose_errors(const std::vector<Pose>& estimate,
+                                      const std::vector<Pose>& truth) {
+  double rotation = 0, centre = 0;
+  for (std::size_t f = 1; f < truth.size(); ++f) {
+    rotation += rotation_angle(estimate[f].R * truth[f].R.transpose());
+    centre += (estimate[f].inverse().t - truth[f].inverse().t).norm();
+  }
+  const double n = static_cast<double>(truth.size() - 1);
+  return {rotation / n, centre / n};
+}
+
+TEST(Tracks, ChainThePairsThroughSharedFeatures) {
+  const Scene scene = street(4, 0);
+  const std::vector<Track> tracks = build_tracks(pair_inliers(scene), scene.camera);
+  std::size_t through_all = 0;
+  for (const Track& track : tracks) {
+    for (std::size_t i = 1; i < track.observations.size(); ++i)
+      EXPECT_EQ(track.observations[i].frame, track.observations[i - 1].frame + 1);
+    through_all += track.observations.size() == 4;
+  }
+  EXPECT_GT(through_all, 100u);
+  // No point is split over two tracks: as many tracks as points seen in some pair.
+  std::size_t seen = 0;
+  for (std::size_t i = 0; i < scene.points.size(); ++i) {
+    bool in_any = false;
+    for (const auto& matches : scene.matches)
+      for (const Match& m : matches) in_any |= m.index_a == static_cast<int>(i);
+    seen += in_any;
+  }
+  EXPECT_EQ(tracks.size(), seen);
+}
+
+TEST(Tracks, MatchesWithoutFeaturesStayInTheirPair) {
+  Scene scene = street(3, 0);
+  for (auto& matches : scene.matches)
+    for (Match& m : matches) m.index_a = m.index_b = Match::kNoFeature;
+  for (const Track& track : build_tracks(pair_inliers(scene), scene.camera))
+    EXPECT_EQ(track.observations.size(), 2u);
+}
+
+TEST(Tracks, TriangulateAtTheTruePointsWithTheTruePoses) {
+  const Scene scene = street(4, 0);
+  std::vector<Track> tracks = build_tracks(pair_inliers(scene), scene.camera);
+  triangulate_tracks(tracks, scene.camera_from_world, scene.camera.fx);
+  std::size_t triangulated = 0;
+  for (const Track& track : tracks) {
+    if (!track.triangulated) continue;
+    ++triangulated;
+    // Pixel coordinates are floats: a few centimetres at 60 m.
+    double nearest = 1e9;
+    for (const Eigen::Vector3d& X : scene.points)
+      nearest = std::min(nearest, (X - track.point).norm() / X.norm());
+    EXPECT_LT(nearest, 2e-3);
+    EXPECT_LT(track.max_reprojection_px, 0.05);
+  }
+  EXPECT_GT(triangulated, tracks.size() * 9 / 10);
+}
+
+TEST(BundleAdjustment, ReducesTheErrorOfPerturbedPoses) {
+  const Scene scene = street(5, 0.5);
+  BundleProblem problem;
+  problem.focal_px = scene.camera.fx;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> angle(0, 0.01), offset(0, 0.3);
+  for (std::size_t f = 0; f < scene.camera_from_world.size(); ++f) {
+    Pose pose = scene.camera_from_world[f];
+    if (f > 0) {
+      pose.R =
+          rotation_about(Eigen::Vector3d(angle(rng), angle(rng), angle(rng)).normalized(), 0.01) *
+          pose.R;
+      pose.t += Eigen::Vector3d(offset(rng), offset(rng), offset(rng));
+    }
+    problem.camera_from_world.push_back(pose);
+  }
+  for (std::size_t k = 0; k + 1 < scene.camera_from_world.size(); ++k) {
+    const double length =
+        (scene.camera_from_world[k + 1].inverse().t - scene.camera_from_world[k].inverse().t)
+            .norm();
+    problem.length_priors.push_back({k, length, 0.1 * length});
+  }
+  problem.tracks = build_tracks(pair_inliers(scene), scene.camera);
+  TriangulationOptions loose;
+  loose.max_reprojection_px = 50;  // the perturbed poses reproject badly
+  triangulate_tracks(problem.tracks, problem.camera_from_world, problem.focal_px, loose);
+  const auto [rotation_before, centre_before] =
+      pose_errors(problem.camera_from_world, scene.camera_from_world);
+
+  BundleAdjustmentOptions options;
+  options.max_iterations = 50;
+  const BundleAdjustmentSummary summary = adjust_bundle(problem, options);
+  ASSERT_TRUE(summary.usable);
+  EXPECT_GT(summary.points, 200u);
+  EXPECT_LT(summary.final_rms_px, 0.8);  // the noise is 0.5 px a coordinate
+  EXPECT_LT(summary.final_rms_px, summary.initial_rms_px / 5);
+  const auto [rotation_after, centre_after] =
+      pose_errors(problem.camera_from_world, scene.camera_from_world);
+  EXPECT_LT(rotation_after, rotation_before / 10) << rotation_before << " rad before";
+  EXPECT_LT(centre_after, centre_before / 3) << centre_before << " m before";
+  EXPECT_LT(rotation_after, 5e-4);
+  EXPECT_EQ(problem.camera_from_world[0].R, scene.camera_from_world[0].R);  // held fixed
+}
+
+TEST(BundleAdjustment, RejectsPriorsOnFramesItDoesNotHave) {
+  BundleProblem problem;
+  problem.camera_from_world = {Pose::identity(), Pose::identity()};
+  problem.length_priors.push_back({1, 1.0, 0.1});
+  EXPECT_THROW(adjust_bundle(problem, {}), std::invalid_argument);
+}
+
+// Ceres's numeric check of each cost's autodiff Jacobian, through the quaternion manifold. Its
+// own verdict is relative to each entry, which fails entries that are zero up to round-off
+// (1e-16 against 1e-15), so the tangent-space Jacobians are compared here with an absolute
+// floor as well.
+void expect_gradients_match(const ceres::CostFunction& cost, std::vector<double*> parameters,
+                            const std::vector<const ceres::Manifold*>& manifolds) {
+  ceres::NumericDiffOptions numeric;
+  ceres::GradientChecker checker(&cost, &manifolds, numeric);
+  ceres::GradientChecker::ProbeResults results;
+  checker.Probe(parameters.data(), 1e-7, &results);
+  ASSERT_TRUE(results.return_value);
+  ASSERT_EQ(results.local_jacobians.size(), parameters.size());
+  for (std::size_t block = 0; block < parameters.size(); ++block) {
+    const ceres::Matrix& user = results.local_jacobians[block];
+    const ceres::Matrix& numeric_jacobian = results.local_numeric_jacobians[block];
+    const double scale = 1 + numeric_jacobian.cwiseAbs().maxCoeff();
+    EXPECT_LT((user - numeric_jacobian).cwiseAbs().maxCoeff(), 1e-6 * scale)
+        << "block " << block << "\nautodiff\n"
+        << user << "\nnumeric\n"
+        << numeric_jacobian;
+  }
+}
+
+TEST(BundleCosts, PassCeresGradientChecker) {
+  ceres::EigenQuaternionManifold quaternion;
+  ceres::EuclideanManifold<3> euclidean;
+  const Eigen::Quaterniond qa = Eigen::Quaterniond(0.9, 0.1, -0.2, 0.3).normalized();
+  const Eigen::Quaterniond qb = Eigen::Quaterniond(0.8, -0.1, 0.25, 0.1).normalized();
+  double a_q[4] = {qa.x(), qa.y(), qa.z(), qa.w()}, a_t[3] = {0.4, -0.2, 1.5};
+  double b_q[4] = {qb.x(), qb.y(), qb.z(), qb.w()}, b_t[3] = {-1.0, 0.3, 9.0};
+  double point[3] = {2.0, -1.0, 20.0};
+
+  const std::unique_ptr<ceres::CostFunction> reprojection(
+      ba_costs::Reprojection::create(Eigen::Vector2d(0.1, -0.05), 718.0));
+  expect_gradients_match(*reprojection, {a_q, a_t, point}, {&quaternion, &euclidean, &euclidean});
+
+  Pose prior;
+  prior.R = rotation_about(Eigen::Vector3d(0.2, 1, 0.1).normalized(), 0.3);
+  prior.t = Eigen::Vector3d(0.1, 0.0, -7.5);
+  const std::unique_ptr<ceres::CostFunction> relative(
+      ba_costs::RelativePose::create(prior, 0.1, 0.5));
+  const std::unique_ptr<ceres::CostFunction> length(ba_costs::Length::create(8.0, 0.8));
+  for (const ceres::CostFunction* cost : {relative.get(), length.get()})
+    expect_gradients_match(*cost, {a_q, a_t, b_q, b_t},
+                           {&quaternion, &euclidean, &quaternion, &euclidean});
+}
+
+}  // namespace
+}  // namespace matchloc
