@@ -28,6 +28,7 @@ struct RunFlags {
   std::string method = "ransac";
   std::string no_overlap_axis = "y";
   std::string scale_source = "const";
+  std::string bundle_mode = "off";
   double camera_height = 0;
   std::string frames;
   std::vector<int> crop;

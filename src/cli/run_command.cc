@@ -69,6 +69,15 @@ void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags) {
                   "The camera's height above the road in metres (over camera.json's mount)")
       ->check(CLI::PositiveNumber);
   command
+      .add_option("--ba", flags.bundle_mode,
+                  "Bundle adjustment: off (the two-view poses) or window (the last --ba-window "
+                  "frames adjusted as each arrives, the pairs' lengths as priors)")
+      ->check(CLI::IsMember({"off", "window"}))
+      ->capture_default_str();
+  command.add_option("--ba-window", odo.bundle.window_frames, "Frames the bundle adjustment sees")
+      ->check(CLI::Range(3, 50))
+      ->capture_default_str();
+  command
       .add_option("--min-confident", two_view.min_confident_matches,
                   "Fewer confident matches: no overlap, rotate by pi")
       ->check(CLI::NonNegativeNumber)
@@ -118,6 +127,7 @@ void parse_run_flags(const CLI::App& command, const RunFlags& flags, RunRequest&
   HeuristicOptions& heuristics = request.odometry.heuristics;
   if (given("--speed")) heuristics.scale_source = ScaleSource::speed;
   if (given("--scale-source")) heuristics.scale_source = parse_scale_source(flags.scale_source);
+  if (given("--ba")) request.odometry.bundle.mode = parse_bundle_mode(flags.bundle_mode);
   if (given("--camera-height")) {
     CameraMount mount = request.odometry.mount.value_or(CameraMount{});
     mount.height_m = flags.camera_height;

@@ -110,6 +110,7 @@ void OdometryOptions::validate() const {
   two_view.validate();
   heuristics.validate();
   scale.validate();
+  bundle.validate();
   if (mount) mount->validate("--camera-height");
   if (!(gap_threshold_s > 0)) throw InputError("--gap", "the gap threshold must be positive");
   if (window_frames < 2) throw InputError("--window", "the window holds at least 2 frames");
@@ -137,8 +138,16 @@ std::optional<ScaleStage> make_scale_stage(const OdometryOptions& options, const
 }
 
 std::size_t window_capacity(const OdometryOptions& options, bool solved_window) {
-  return solved_window ? std::max(options.window_frames, options.scale.window_frames)
-                       : options.window_frames;
+  std::size_t frames = options.window_frames;
+  if (solved_window) frames = std::max(frames, options.scale.window_frames);
+  if (options.bundle.mode == BundleMode::window)
+    frames = std::max(frames, options.bundle.window_frames);
+  return frames;
+}
+
+std::optional<BundleStage> make_bundle_stage(const BundleOptions& options) {
+  if (options.mode == BundleMode::off) return std::nullopt;
+  return BundleStage(options);
 }
 
 }  // namespace
@@ -154,6 +163,7 @@ OdometryStream::OdometryStream(const Camera& camera, const Matcher& matcher,
       source_(std::move(source)),
       heuristics_(options.heuristics),
       scale_(make_scale_stage(options, camera, source_, result_)),
+      bundle_(make_bundle_stage(options.bundle)),
       solved_window_(scale_ && options.heuristics.scale_source == ScaleSource::automatic),
       window_(window_capacity(options, solved_window_)) {}
 
@@ -219,6 +229,7 @@ Pose OdometryStream::add(cv::Mat gray, double timestamp, std::size_t index, doub
   heuristics_.process(window_, camera_);
   if (scale_) scale_->process(window_, camera_);
   for (const PairStage* stage : stages_) stage->process(window_, camera_);
+  if (bundle_) bundle_->process(window_, camera_);
   window_.pairs().back().report.timings.stages_ms = ms_since(start);
 
   stamps_.push_back(timestamp);

@@ -12,6 +12,7 @@
 #include "core/trajectory.h"
 #include "io/sequence.h"
 #include "matching/matcher.h"
+#include "pipeline/bundle_stage.h"
 #include "pipeline/scale_stage.h"
 #include "pipeline/window.h"
 
@@ -33,7 +34,8 @@ cv::Mat manual_mask(const MaskOptions& options, const cv::Size& size);
 struct OdometryOptions {
   TwoViewOptions two_view;
   HeuristicOptions heuristics;
-  ScaleOptions scale;  // with heuristics.scale_source ground or automatic
+  ScaleOptions scale;    // with heuristics.scale_source ground or automatic
+  BundleOptions bundle;  // the last stage, after the `stages` given to the stream
   // The camera's mount, over the sequence camera's own (camera.json "mount"); the ground scale
   // source needs one of them.
   std::optional<CameraMount> mount;
@@ -65,8 +67,10 @@ struct OdometryResult {
 // Odometry.add) and for run_odometry, which feeds it a sequence's frames: one code path, so that
 // a stream gives exactly a batch run's poses. Each new frame is prepared once, matched against
 // the previous one, measured (pose/two_view.h), then given its pose by the heuristics, by the
-// scale stage where the scale source asks for it, and by the `stages`, in their order, over a
-// window of options.window_frames frames. The matcher and the stages must outlive the stream.
+// scale stage where the scale source asks for it, by the `stages`, in their order, and by the
+// bundle adjustment where options.bundle asks for it, over a window of options.window_frames
+// frames (more where the scale or the adjustment needs them). The matcher and the stages must
+// outlive the stream.
 class OdometryStream {
  public:
   // `mask`: non-zero where features may be found, the frames' size (empty: everywhere); the
@@ -108,6 +112,7 @@ class OdometryStream {
   OdometryResult result_;  // the pairs that left the window, the warnings
   const HeuristicStage heuristics_;
   std::optional<ScaleStage> scale_;
+  std::optional<BundleStage> bundle_;
   bool solved_window_ = false;  // the automatic scale, solved over its window
   FrameWindow window_;
   std::vector<double> stamps_;

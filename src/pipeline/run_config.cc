@@ -149,6 +149,18 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
         {"prior_sigma", sc.prior_sigma},
         {"max_speed_change", sc.max_speed_change},
         {"window_frames", sc.window_frames}}},
+      {"bundle",
+       {{"mode", to_string(o.bundle.mode)},
+        {"window_frames", o.bundle.window_frames},
+        {"loss_px", o.bundle.solver.loss_px},
+        {"max_iterations", o.bundle.solver.max_iterations},
+        {"max_points", o.bundle.solver.max_points},
+        {"length_sigma", o.bundle.solver.length_sigma},
+        {"min_length_sigma_m", o.bundle.solver.min_length_sigma_m},
+        {"triangulation", triangulation_json(o.bundle.triangulation)},
+        {"heuristic_rotation_sigma", o.bundle.heuristic_rotation_sigma},
+        {"heuristic_translation_sigma", o.bundle.heuristic_translation_sigma},
+        {"stationary_translation_sigma_m", o.bundle.stationary_translation_sigma_m}}},
       {"mount", o.mount
                     ? json{{"height_m", o.mount->height_m}, {"down", vector_json(o.mount->down)}}
                     : json(nullptr)},
@@ -292,8 +304,24 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
   scale.read("assumed_sigma", sc.assumed_sigma);
   scale.read("whole_sequence", sc.whole_sequence);
   scale.read("prior_sigma", sc.prior_sigma);
+  scale.read("max_speed_change", sc.max_speed_change);
   scale.read("window_frames", sc.window_frames);
   scale.finish();
+  BundleOptions& ba = o.bundle;
+  ObjectReader bundle = top.child("bundle");
+  std::string bundle_mode = to_string(ba.mode);
+  bundle.read("mode", bundle_mode);
+  bundle.read("window_frames", ba.window_frames);
+  bundle.read("loss_px", ba.solver.loss_px);
+  bundle.read("max_iterations", ba.solver.max_iterations);
+  bundle.read("max_points", ba.solver.max_points);
+  bundle.read("length_sigma", ba.solver.length_sigma);
+  bundle.read("min_length_sigma_m", ba.solver.min_length_sigma_m);
+  read_triangulation(bundle.child("triangulation"), ba.triangulation);
+  bundle.read("heuristic_rotation_sigma", ba.heuristic_rotation_sigma);
+  bundle.read("heuristic_translation_sigma", ba.heuristic_translation_sigma);
+  bundle.read("stationary_translation_sigma_m", ba.stationary_translation_sigma_m);
+  bundle.finish();
   if (root.contains("mount") && !root.at("mount").is_null()) {
     ObjectReader mount = top.child("mount");
     CameraMount m;
@@ -304,7 +332,6 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
     o.mount = m;
   } else {
     top.child("mount");
-  scale.read("max_speed_change", sc.max_speed_change);
   }
 
   ObjectReader mask = top.child("mask");
@@ -345,6 +372,7 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
     request.read.frames = io::parse_frame_range(frames, "read.frames");
     tv.ransac.method = parse_robust_method(method);
     h.scale_source = parse_scale_source(scale_source);
+    ba.mode = parse_bundle_mode(bundle_mode);
     request.output_format = io::parse_trajectory_format(output_format);
     o.validate();
   } catch (const InputError& e) {

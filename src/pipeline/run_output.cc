@@ -94,6 +94,16 @@ json pair_json(const io::Sequence& sequence, const PairReport& pair,
                         {"points", c.points},
                         {"standard_error", c.standard_error}};
   }
+  json bundle = nullptr;
+  if (pair.bundle) {
+    const BundleAdjustmentSummary& b = *pair.bundle;
+    bundle = {{"points", b.points},
+              {"observations", b.observations},
+              {"initial_rms_px", b.initial_rms_px},
+              {"final_rms_px", b.final_rms_px},
+              {"iterations", b.iterations},
+              {"usable", b.usable}};
+  }
   const Pose& pose = pair.pose.pose;
   return {{"from", sequence.frames[pair.from].name},
           {"to", sequence.frames[pair.to].name},
@@ -103,6 +113,7 @@ json pair_json(const io::Sequence& sequence, const PairReport& pair,
           {"scale_source", to_string(pair.pose.scale_origin)},
           {"scale_evidence", scale},
           {"amended_by", pair.amended_by},
+          {"bundle_adjustment", bundle},
           {"matches", measured.matches},
           {"confident_matches", measured.confident},
           {"inliers", measured.estimator_inliers},

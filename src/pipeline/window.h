@@ -1,5 +1,5 @@
 // pipeline: the window of recent frames that the stages after the two-view estimate work on
-// (the heuristics now, the refiner and bundle adjustment later), and the one interface they
+// (the heuristics, the scale, the refiner, the bundle adjustment), and the one interface they
 // share. A stage gets the window and amends the relative poses of the pairs still in it; the
 // frame loop owns the order of the stages and nothing else.
 #pragma once
@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "ba/bundle_adjustment.h"
 #include "ba/carried_scale.h"
 #include "ba/ground_plane.h"
 #include "core/camera.h"
@@ -45,6 +46,8 @@ struct PairReport {
   // The scale stage's evidence, where it looked (pipeline/scale_stage.h).
   std::optional<GroundPlaneFit> ground;
   std::optional<CarriedScale> carried;
+  // The bundle adjustment of the window this pair entered (pipeline/bundle_stage.h).
+  std::optional<BundleAdjustmentSummary> bundle;
   PairTimings timings;
 };
 

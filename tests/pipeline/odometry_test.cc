@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -40,6 +41,22 @@ double mean_rotation_error_of_solved_pairs(const io::Sequence& sequence, const O
     ++solved;
   }
   return solved ? sum / solved : 0;
+}
+
+// KITTI 07 at 1 Hz: every tenth frame from `phase`.
+io::Sequence kitti07_at_1hz(int phase) {
+  io::ReadOptions read;
+  read.every = 10;
+  read.phase = phase;
+  return io::read_sequences(testing::shared_path("data/kitti/sequences/07").string(), read).at(0);
+}
+
+// The automatic metric scale under KITTI's camera, 1.65 m above the road; no speed.
+OdometryOptions metric_scale_options() {
+  OdometryOptions options;
+  options.heuristics.scale_source = ScaleSource::automatic;
+  options.mount = CameraMount{1.65};
+  return options;
 }
 
 // A small synthetic sequence, without the flow files the refiner needs and these tests do not.
@@ -111,14 +128,8 @@ TEST(Odometry, Kitti07OneHertzEndToEnd) {
 // points between the ground planes. Phase 6: R_t 0.17 m measured (the paper's 10 m: 4.1 m).
 TEST(Odometry, Kitti07GroundPlaneScaleWithoutASpeed) {
   MATCHLOC_REQUIRE_SHARED("data/kitti/sequences/07/image_0/000000.png");
-  io::ReadOptions read;
-  read.every = 10;
-  read.phase = 6;
-  const io::Sequence sequence =
-      io::read_sequences(testing::shared_path("data/kitti/sequences/07").string(), read).at(0);
-  OdometryOptions options;
-  options.heuristics.scale_source = ScaleSource::automatic;
-  options.mount = CameraMount{1.65};
+  const io::Sequence sequence = kitti07_at_1hz(6);
+  OdometryOptions options = metric_scale_options();
   const OdometryResult result = run_odometry(sequence, *make_matcher("sift"), options);
   ASSERT_EQ(result.pairs.size(), 15u);
   const eval::ChallengeErrors errors =
@@ -134,6 +145,49 @@ TEST(Odometry, Kitti07GroundPlaneScaleWithoutASpeed) {
   options.heuristics.scale_source = ScaleSource::ground;  // needs a mount, from somewhere
   options.mount.reset();
   EXPECT_THROW(run_odometry(sequence, *make_matcher("sift"), options), InputError);
+}
+
+// The window bundle adjustment over KITTI 07 phase 0 at 1 Hz: it runs on every window of at
+// least two pairs, lowers each window's reprojection error and keeps the rotations where the
+// two-view estimate has them (R_r measured 0.00211 rad with it, 0.00203 without; over the ten
+// phases 0.00223 and 0.00225), and the metric lengths.
+TEST(Odometry, Kitti07WindowBundleAdjustment) {
+  MATCHLOC_REQUIRE_SHARED("data/kitti/sequences/07/image_0/000000.png");
+  if (!bundle_adjustment_available()) GTEST_SKIP() << "built without Ceres";
+  const io::Sequence sequence = kitti07_at_1hz(0);
+  OdometryOptions options = metric_scale_options();
+  options.bundle.mode = BundleMode::window;
+  const OdometryResult result = run_odometry(sequence, *make_matcher("sift"), options);
+  ASSERT_EQ(result.pairs.size(), 15u);
+  std::size_t lowered = 0;
+  for (std::size_t k = 1; k < result.pairs.size(); ++k) {
+    const PairReport& pair = result.pairs[k];
+    ASSERT_TRUE(pair.bundle) << "pair " << k;
+    EXPECT_TRUE(pair.bundle->usable);
+    EXPECT_GT(pair.bundle->points, 200u);
+    // The robust cost falls; the plain RMS may rise a little where an outlier is let go.
+    EXPECT_LT(pair.bundle->final_rms_px, 1.01 * pair.bundle->initial_rms_px);
+    lowered += pair.bundle->final_rms_px < pair.bundle->initial_rms_px;
+    EXPECT_NE(std::find(pair.amended_by.begin(), pair.amended_by.end(), "ba"),
+              pair.amended_by.end());
+  }
+  EXPECT_GE(lowered, 12u);
+  const eval::ChallengeErrors errors =
+      eval::challenge_errors(truth_at_used_frames(sequence, result), result.trajectory.poses);
+  EXPECT_LT(errors.rotation_rad, 0.0025);
+  EXPECT_LT(errors.translation_m, 1.0);  // 0.83 m measured, as without it
+}
+
+TEST(Odometry, BundleAdjustmentWithoutCeresIsRefusedWithAReason) {
+  BundleOptions options;
+  options.mode = BundleMode::window;
+  if (bundle_adjustment_available()) {
+    EXPECT_NO_THROW(options.validate());
+  } else {
+    EXPECT_THROW(options.validate(), InputError);
+  }
+  options.window_frames = 2;
+  EXPECT_THROW(options.validate(), InputError);
 }
 
 // Frame by frame gives exactly the batch run's poses (run_odometry feeds the same stream), with
