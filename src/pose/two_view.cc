@@ -306,6 +306,10 @@ TwoViewResult estimate_two_view(const std::vector<Match>& matches, const Camera&
   }
   if (result.estimator_inliers < options.min_inliers) {
     result.failure = MeasurementFailure::degenerate;
+    result.pure_rotation =
+        options.stationary.enabled
+            ? rotation
+            : fit_pure_rotation(rays.a, rays.b, options.stationary.tolerance_px / camera.fx);
     return result;
   }
   const double threshold = options.ransac.threshold_px / camera.fx;

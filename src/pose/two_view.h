@@ -11,6 +11,7 @@
 #include "core/camera.h"
 #include "core/pose.h"
 #include "matching/matcher.h"
+#include "pose/pure_rotation.h"
 
 namespace matchloc {
 
@@ -90,6 +91,10 @@ struct TwoViewResult {
   int estimator_inliers = 0;
   std::optional<MeasuredGeometry> geometry;  // empty exactly when failure != none
   MeasurementFailure failure = MeasurementFailure::none;
+  // Degenerate pairs: the pure rotation that fits their confident matches best (too few of
+  // them for the stationary test), the heuristics' evidence (inlier_indices into the confident
+  // matches). Empty otherwise.
+  std::optional<PureRotationFit> pure_rotation;
 };
 
 // Undistorts the matches with the camera (when it has distortion), tests for a pure rotation,
