@@ -1,5 +1,7 @@
 #include "pose/heuristics.h"
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -11,6 +13,25 @@ namespace {
 constexpr const char* kScaleSourceNames[] = {"const", "speed", "ground", "auto"};
 constexpr const char* kScaleOriginNames[] = {"const", "speed", "ground", "carried", "recent_speed"};
 constexpr const char* kPathNames[] = {"essential", "stationary", "no_overlap", "degenerate"};
+constexpr const char* kPolicyNames[] = {"pi", "evidence"};
+constexpr const char* kRuleNames[] = {"none", "pi", "pure_rotation", "continued_turn", "straight"};
+
+constexpr double kDegree = kPi / 180.0;
+
+// Camera b's centre `length` ahead of a along `heading`, rotated by R: t = -R c (b_from_a).
+Pose ahead(const Eigen::Matrix3d& R, double length, const Eigen::Vector3d& heading) {
+  Pose pose;
+  pose.R = R;
+  pose.t = -(R * (length * heading.normalized()));
+  return pose;
+}
+
+// Whether a recent pair's rotation says how the camera turns: measured, or itself carried
+// from such evidence (not the paper's pi or the straight guess, which nothing measured).
+bool rotation_is_evidence(const RecentPair& pair) {
+  return pair.path == PosePath::essential || pair.path == PosePath::stationary ||
+         pair.rule == NoOverlapRule::pure_rotation || pair.rule == NoOverlapRule::continued_turn;
+}
 
 }  // namespace
 
@@ -25,11 +46,33 @@ ScaleSource parse_scale_source(const std::string& name) {
 std::string to_string(ScaleSource source) { return kScaleSourceNames[static_cast<int>(source)]; }
 std::string to_string(ScaleOrigin origin) { return kScaleOriginNames[static_cast<int>(origin)]; }
 std::string to_string(PosePath path) { return kPathNames[static_cast<int>(path)]; }
+std::string to_string(NoOverlapPolicy policy) { return kPolicyNames[static_cast<int>(policy)]; }
+std::string to_string(NoOverlapRule rule) { return kRuleNames[static_cast<int>(rule)]; }
+
+NoOverlapPolicy parse_no_overlap_policy(const std::string& name) {
+  for (int i = 0; i < 2; ++i) {
+    if (name == kPolicyNames[i]) return static_cast<NoOverlapPolicy>(i);
+  }
+  throw InputError("--no-overlap-rule",
+                   "unknown no-overlap rule '" + name + "' (known: pi, evidence)");
+}
 
 void NoOverlapOptions::validate() const {
   if (!(axis.norm() > 0) || !(heading.norm() > 0))
     throw InputError("--no-overlap-axis", "the no-overlap axis and heading must be non-zero");
   if (!std::isfinite(angle)) throw InputError("no-overlap options", "the angle must be finite");
+  if (min_rotation_inliers < 2)
+    throw InputError("no-overlap options", "the pure rotation needs at least 2 inliers");
+  if (!(min_rotation_fraction >= 0 && min_rotation_fraction <= 1))
+    throw InputError("no-overlap options", "the pure rotation's inlier fraction must be in [0, 1]");
+  if (!(rotation_translation_fraction >= 0 && rotation_translation_fraction <= 1))
+    throw InputError("no-overlap options",
+                     "the pure rotation's translation fraction must be in [0, 1]");
+  if (turn_pairs < 1) throw InputError("no-overlap options", "a turn needs at least 1 pair");
+  if (!(min_turn_rate_deg_s > 0 && std::isfinite(min_turn_rate_deg_s)))
+    throw InputError("no-overlap options", "the turn rate minimum must be positive");
+  if (!(max_axis_deviation_deg >= 0 && max_axis_deviation_deg <= 180))
+    throw InputError("no-overlap options", "the turn axis deviation must be in [0, 180] degrees");
 }
 
 void HeuristicOptions::validate() const {
@@ -72,9 +115,64 @@ PairPose apply_heuristics(const TwoViewResult& measured, double dt,
   } else {
     result.path = measured.failure == MeasurementFailure::no_overlap ? PosePath::no_overlap
                                                                      : PosePath::degenerate;
-    result.pose.R = rotation_about(options.no_overlap.axis, options.no_overlap.angle);
-    // Camera b's centre c lies ahead of a; t = -R c in the b_from_a convention.
-    result.pose.t = -(result.pose.R * (magnitude * options.no_overlap.heading.normalized()));
+    result.rule = NoOverlapRule::pi;
+    result.pose = ahead(rotation_about(options.no_overlap.axis, options.no_overlap.angle),
+                        magnitude, options.no_overlap.heading);
+  }
+  return result;
+}
+
+std::optional<TurnInProgress> turn_in_progress(const std::vector<RecentPair>& recent,
+                                               const NoOverlapOptions& options) {
+  const auto n = static_cast<std::size_t>(options.turn_pairs);
+  if (recent.size() < n) return std::nullopt;
+  std::vector<Eigen::Vector3d> axes;
+  Eigen::Vector3d turned = Eigen::Vector3d::Zero();  // the sum of the pairs' axis * angle
+  double seconds = 0;
+  for (std::size_t k = recent.size() - n; k < recent.size(); ++k) {
+    const RecentPair& pair = recent[k];
+    if (!rotation_is_evidence(pair) || !(pair.dt > 0)) return std::nullopt;
+    const Eigen::AngleAxisd turn(pair.R);
+    if (!(turn.angle() >= options.min_turn_rate_deg_s * kDegree * pair.dt)) return std::nullopt;
+    axes.push_back(turn.axis());
+    turned += turn.angle() * turn.axis();
+    seconds += pair.dt;
+  }
+  if (!(turned.norm() > 0)) return std::nullopt;
+  const Eigen::Vector3d mean_axis = turned.normalized();
+  const double min_cos = std::cos(options.max_axis_deviation_deg * kDegree);
+  if (std::abs(mean_axis.dot(options.axis.normalized())) < min_cos) return std::nullopt;
+  for (const Eigen::Vector3d& axis : axes) {
+    if (axis.dot(mean_axis) < min_cos) return std::nullopt;
+  }
+  return TurnInProgress{turned / seconds, seconds / static_cast<double>(n)};
+}
+
+PairPose decide_unmeasured(const TwoViewResult& measured, double dt,
+                           const std::vector<RecentPair>& recent, const HeuristicOptions& options) {
+  PairPose result = apply_heuristics(measured, dt, options);
+  const NoOverlapOptions& no = options.no_overlap;
+  if (result.rule == NoOverlapRule::none || no.policy == NoOverlapPolicy::paper) return result;
+  const double magnitude = translation_magnitude(dt, options);
+  const std::optional<PureRotationFit>& rotation = measured.pure_rotation;
+  if (measured.failure == MeasurementFailure::degenerate && rotation &&
+      rotation->inliers >= no.min_rotation_inliers &&
+      rotation->inliers >= no.min_rotation_fraction * measured.confident) {
+    result.rule = NoOverlapRule::pure_rotation;
+    result.pose = ahead(rotation->R, no.rotation_translation_fraction * magnitude, no.heading);
+  } else if (const std::optional<TurnInProgress> turn = turn_in_progress(recent, no)) {
+    // The turn goes on at its rate, for one of its pairs' intervals at most: never past pi.
+    const double angle = turn->rate.norm() * std::clamp(dt, 0.0, turn->pair_s);
+    result.rule = NoOverlapRule::continued_turn;
+    result.pose =
+        ahead(rotation_about(turn->rate.normalized(), std::min(angle, kPi)), magnitude, no.heading);
+  } else {
+    // Straight driving, then nothing in common: keep the heading. On synthetic seeds 1000-1004
+    // such pairs were mostly straight (a stop, a gap with the car waiting) or a 90 degree turn
+    // inside a gap, seldom a u-turn: no rotation errs by the turn (0-90 degrees), pi by its
+    // supplement (90-180 degrees), so it is never worse except for a true u-turn.
+    result.rule = NoOverlapRule::straight;
+    result.pose = ahead(Eigen::Matrix3d::Identity(), magnitude, no.heading);
   }
   return result;
 }

@@ -1,9 +1,12 @@
-// pose: the paper's heuristics, applied after the measurement: a translation magnitude that no
-// image pair gives (a constant, or speed * dt), and a rotation of pi for pairs where nothing
-// could be measured. Each pair records which rule made its pose.
+// pose: the heuristics applied after the measurement: a translation magnitude that no image
+// pair gives (a constant, or speed * dt), and a pose for pairs where nothing could be measured:
+// the paper's rotation of pi, or one decided from the evidence (a pure rotation of the matches,
+// the turn in progress). Each pair records which rule made its pose.
 #pragma once
 
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "core/pose.h"
 #include "pose/two_view.h"
@@ -27,14 +30,53 @@ std::string to_string(ScaleSource source);
 enum class ScaleOrigin { constant, speed, ground, carried, recent_speed };
 std::string to_string(ScaleOrigin origin);
 
+// How the pairs that nothing measured get their pose: the paper's rotation of `angle` for every
+// one of them (paper, "pi"), or from the evidence (evidence, "evidence"): see NoOverlapRule.
+enum class NoOverlapPolicy { paper, evidence };
+// "pi", "evidence"; throws InputError listing them for any other name.
+NoOverlapPolicy parse_no_overlap_policy(const std::string& name);
+std::string to_string(NoOverlapPolicy policy);
+
+// Which rule gave a pair that nothing measured its pose ("none" for a measured pair):
+//   pi: the paper's rotation of `angle` about `axis` (the paper policy). The evidence policy
+//       has no rule that points to a u-turn: on synthetic seeds 1000-1004 both u-turns among 18
+//       such pairs happened inside gaps of 20-40 s after straight driving, which nothing tells
+//       from the 90 degree turns and the waits inside other gaps;
+//   pure_rotation: a degenerate pair whose confident matches fit a pure rotation: that rotation,
+//       with a short translation (the car rolling to a stop, or turning on the spot);
+//   continued_turn: no overlap while a turn is in progress (the recent pairs' rotation rates
+//       about a consistent axis): the turn continued at that rate over the pair's dt, for one
+//       of its pairs' intervals at most. On the synthetic seeds and demos 1-5 it brought 4 of 7
+//       such pairs closer than no rotation would and 3 further (turns that reversed within the
+//       pair: the synthetic u-turn swings out first); R_r improved slightly on the whole;
+//   straight: no overlap and no turn in progress: no rotation (see decide_unmeasured).
+enum class NoOverlapRule { none, pi, pure_rotation, continued_turn, straight };
+std::string to_string(NoOverlapRule rule);
+
 // The no-overlap heuristic: a rotation of `angle` about this camera axis (camera y for a
 // normally mounted camera, camera x for one mounted on its side); camera b's centre is put the
 // translation magnitude ahead of camera a along `heading` (camera a's frame; its optical axis by
-// default: the vehicle keeps driving while it turns around).
+// default: the vehicle keeps driving while it turns around). Under the evidence policy the
+// rotation comes from the rules above and the centre still goes along `heading`.
 struct NoOverlapOptions {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitY();
   double angle = kPi;
   Eigen::Vector3d heading = Eigen::Vector3d::UnitZ();
+  NoOverlapPolicy policy = NoOverlapPolicy::evidence;
+  // pure_rotation: at least this many of the pure rotation's inliers, and this fraction of the
+  // confident matches (the stationary test asks 0.7 of them; a car rolling to a stop keeps
+  // fewer); its translation is this fraction of the fallback magnitude.
+  int min_rotation_inliers = 20;
+  double min_rotation_fraction = 0.3;
+  double rotation_translation_fraction = 0.5;
+  // continued_turn: the last `turn_pairs` pairs before this one (each measured, or itself a
+  // continued turn or a pure rotation) all turn at least min_turn_rate_deg_s, about axes within
+  // max_axis_deviation_deg of their mean and of `axis` (either sign: a vehicle turns about its
+  // vertical). One pair by default: on the synthetic seeds a turn's first pair turns 15-30
+  // degrees and the pair after it loses the overlap, so asking two turning pairs found none.
+  int turn_pairs = 1;
+  double min_turn_rate_deg_s = 2.0;
+  double max_axis_deviation_deg = 30.0;
   void validate() const;
 };
 
@@ -59,6 +101,7 @@ struct PairPose {
   Pose pose;  // camera_b_from_camera_a
   PosePath path = PosePath::degenerate;
   ScaleOrigin scale_origin = ScaleOrigin::constant;  // of the magnitude, where one was applied
+  NoOverlapRule rule = NoOverlapRule::none;          // where path is no_overlap or degenerate
 };
 
 // Where the fallback magnitude of a pair comes from: the speed for ScaleSource::speed, and for
@@ -69,9 +112,39 @@ ScaleOrigin fallback_origin(const HeuristicOptions& options);
 // speed is used and dt is negative or not finite.
 double translation_magnitude(double dt, const HeuristicOptions& options);
 
-// The measured geometry with the magnitude applied, or the no-overlap heuristic where nothing
-// was measured. Validates the options first.
+// The measured geometry with the magnitude applied, or the paper's no-overlap rotation (rule pi)
+// where nothing was measured, whatever the policy: a pair alone has no evidence. Validates the
+// options first.
 PairPose apply_heuristics(const TwoViewResult& measured, double dt,
                           const HeuristicOptions& options);
+
+// A pair before the one that nothing measured, as the window holds it.
+struct RecentPair {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // camera_b_from_camera_a
+  double dt = 0;
+  PosePath path = PosePath::essential;
+  NoOverlapRule rule = NoOverlapRule::none;
+};
+
+// A turn in progress: its mean angular velocity (camera frame, rad/s; axis times rate) and the
+// mean interval of its pairs.
+struct TurnInProgress {
+  Eigen::Vector3d rate = Eigen::Vector3d::Zero();
+  double pair_s = 0;
+};
+
+// The turn in progress in `recent` (oldest first) when its last options.turn_pairs pairs make
+// one (NoOverlapOptions), else none.
+std::optional<TurnInProgress> turn_in_progress(const std::vector<RecentPair>& recent,
+                                               const NoOverlapOptions& options);
+
+// apply_heuristics, then for a pair that nothing measured, under the evidence policy, the rule
+// its evidence points to: the pure rotation of a degenerate pair's matches (measured.
+// pure_rotation), else the turn in progress in `recent` continued for dt but at most for its
+// pairs' mean interval (a turn lasts seconds; over a gap of 40 s the car does not turn at the
+// same rate all along: demo seed 4's gap of 47 s turned 51 degrees, one pair's worth), else
+// straight on.
+PairPose decide_unmeasured(const TwoViewResult& measured, double dt,
+                           const std::vector<RecentPair>& recent, const HeuristicOptions& options);
 
 }  // namespace matchloc

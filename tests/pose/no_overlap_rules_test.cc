@@ -1,0 +1,182 @@
+// The rules that decide the pose of a pair nothing measured (issue 13, part 5): each chosen on
+// evidence built to call for it, and the paper's pi under its flag.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/error.h"
+#include "pose/heuristics.h"
+#include "synthetic_views.h"
+
+namespace matchloc {
+namespace {
+
+using testing::rotation_error;
+
+constexpr double kDeg = kPi / 180.0;
+
+// A pair that turned `rate_deg_s` about camera y over dt seconds, as its heuristics left it.
+RecentPair turning(double rate_deg_s, double dt,
+                   const Eigen::Vector3d& axis = Eigen::Vector3d::UnitY()) {
+  return {rotation_about(axis, rate_deg_s * kDeg * dt), dt, PosePath::essential,
+          NoOverlapRule::none};
+}
+
+TwoViewResult no_overlap() {
+  TwoViewResult failed;
+  failed.failure = MeasurementFailure::no_overlap;
+  failed.matches = 12;
+  failed.confident = 5;
+  return failed;
+}
+
+// Rays of 200 points far away seen before and after a rotation R (b = R a), 40 % of them
+// replaced by random rays: too few for the stationary test (0.7), enough for the rule.
+TwoViewResult degenerate_rotating(const Eigen::Matrix3d& R) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.4, 0.4);
+  const int n = 200;
+  Eigen::Matrix3Xd a(3, n), b(3, n);
+  for (int i = 0; i < n; ++i) {
+    a.col(i) = Eigen::Vector3d(u(rng), u(rng), 1);
+    const Eigen::Vector3d rotated = R * a.col(i);
+    b.col(i) =
+        i % 5 < 2 ? Eigen::Vector3d(u(rng), u(rng), 1) : Eigen::Vector3d(rotated / rotated.z());
+  }
+  TwoViewResult failed;
+  failed.failure = MeasurementFailure::degenerate;
+  failed.matches = failed.confident = n;
+  failed.estimator_inliers = 7;
+  failed.pure_rotation = fit_pure_rotation(a, b, 1.5 / 718.0);
+  return failed;
+}
+
+TEST(NoOverlapRules, ADegeneratePairWhoseRaysFitAPureRotationGetsThatRotation) {
+  const Eigen::Matrix3d R = rotation_about(Eigen::Vector3d(0.1, 1, 0).normalized(), 4 * kDeg);
+  const TwoViewResult measured = degenerate_rotating(R);
+  const PairPose posed = decide_unmeasured(measured, 1.0, {}, HeuristicOptions{});
+  EXPECT_EQ(posed.path, PosePath::degenerate);
+  EXPECT_EQ(posed.rule, NoOverlapRule::pure_rotation);
+  EXPECT_LT(rotation_error(posed.pose.R, R), 1e-3);
+  // Half the fallback 10 m, ahead along the optical axis.
+  EXPECT_NEAR((posed.pose.inverse().t - Eigen::Vector3d(0, 0, 5)).norm(), 0, 1e-9);
+}
+
+TEST(NoOverlapRules, ADegeneratePairWithoutARotationFitFallsToTheOtherRules) {
+  TwoViewResult measured = degenerate_rotating(Eigen::Matrix3d::Identity());
+  measured.pure_rotation->inliers = 10;  // under min_rotation_inliers
+  const PairPose posed = decide_unmeasured(measured, 1.0, {}, HeuristicOptions{});
+  EXPECT_EQ(posed.rule, NoOverlapRule::straight);
+}
+
+TEST(NoOverlapRules, NoOverlapDuringASteadyTurnContinuesItAtItsRate) {
+  const std::vector<RecentPair> recent = {turning(0, 1), turning(10, 2), turning(12, 1)};
+  HeuristicOptions options;
+  options.no_overlap.turn_pairs = 2;
+  const PairPose posed = decide_unmeasured(no_overlap(), 1.5, recent, options);
+  EXPECT_EQ(posed.path, PosePath::no_overlap);
+  EXPECT_EQ(posed.rule, NoOverlapRule::continued_turn);
+  // The last two pairs turned 32 degrees in 3 s; 1.5 s more at that rate.
+  EXPECT_LT(rotation_error(posed.pose.R, rotation_about(Eigen::Vector3d::UnitY(), 16 * kDeg)),
+            1e-9);
+  EXPECT_NEAR((posed.pose.inverse().t - Eigen::Vector3d(0, 0, 10)).norm(), 0, 1e-9);
+  const std::optional<TurnInProgress> turn = turn_in_progress(recent, options.no_overlap);
+  ASSERT_TRUE(turn);
+  EXPECT_NEAR((turn->rate - Eigen::Vector3d(0, 32 * kDeg / 3, 0)).norm(), 0, 1e-9);
+  EXPECT_DOUBLE_EQ(turn->pair_s, 1.5);
+  // By default the last pair alone: 12 degrees/s.
+  const PairPose one = decide_unmeasured(no_overlap(), 1.0, recent, HeuristicOptions{});
+  EXPECT_EQ(one.rule, NoOverlapRule::continued_turn);
+  EXPECT_NEAR(rotation_angle(one.pose.R), 12 * kDeg, 1e-9);
+}
+
+TEST(NoOverlapRules, OverAGapTheTurnGoesOnForOnePairsInterval) {
+  // 20 degrees/s in pairs of 1.5 s, then a gap of 40 s: 30 degrees, not 800.
+  const std::vector<RecentPair> recent = {turning(20, 1.5)};
+  const PairPose posed = decide_unmeasured(no_overlap(), 40.0, recent, HeuristicOptions{});
+  EXPECT_EQ(posed.rule, NoOverlapRule::continued_turn);
+  EXPECT_NEAR(rotation_angle(posed.pose.R), 30 * kDeg, 1e-9);
+}
+
+TEST(NoOverlapRules, StraightDrivingThenNoOverlapKeepsTheHeading) {
+  const std::vector<RecentPair> recent = {turning(0.5, 1), turning(-0.3, 1)};
+  const PairPose posed = decide_unmeasured(no_overlap(), 1.0, recent, HeuristicOptions{});
+  EXPECT_EQ(posed.rule, NoOverlapRule::straight);
+  EXPECT_LT(rotation_error(posed.pose.R, Eigen::Matrix3d::Identity()), 1e-12);
+  EXPECT_NEAR((posed.pose.inverse().t - Eigen::Vector3d(0, 0, 10)).norm(), 0, 1e-9);
+}
+
+TEST(NoOverlapRules, OnlyAConsistentMeasuredTurnCounts) {
+  NoOverlapOptions options;
+  // A pitch (about camera x) is no turn of the vehicle.
+  EXPECT_FALSE(turn_in_progress({turning(10, 1, Eigen::Vector3d::UnitX())}, options));
+  EXPECT_TRUE(
+      turn_in_progress({turning(-10, 1, Eigen::Vector3d(0.2, 1, 0).normalized())}, options));
+  options.turn_pairs = 2;
+  // Axes 90 degrees apart.
+  EXPECT_FALSE(
+      turn_in_progress({turning(10, 1), turning(10, 1, Eigen::Vector3d::UnitX())}, options));
+  // Opposite directions: a wiggle, not a turn.
+  EXPECT_FALSE(turn_in_progress({turning(10, 1), turning(-10, 1)}, options));
+  // One turning pair is not enough evidence for two.
+  EXPECT_FALSE(turn_in_progress({turning(10, 1)}, options));
+  // The paper's pi, or the straight guess, are no evidence of a turn.
+  RecentPair guessed = turning(10, 1);
+  guessed.path = PosePath::no_overlap;
+  guessed.rule = NoOverlapRule::pi;
+  EXPECT_FALSE(turn_in_progress({turning(10, 1), guessed}, options));
+  guessed.rule = NoOverlapRule::continued_turn;  // carried from a measured turn: still one
+  EXPECT_TRUE(turn_in_progress({turning(10, 1), guessed}, options));
+}
+
+TEST(NoOverlapRules, ThePaperFlagRestoresPi) {
+  HeuristicOptions options;
+  options.no_overlap.policy = parse_no_overlap_policy("pi");
+  const std::vector<RecentPair> turn = {turning(10, 2), turning(12, 1)};
+  const Eigen::Matrix3d pi = rotation_about(Eigen::Vector3d::UnitY(), kPi);
+  for (const TwoViewResult& measured :
+       {no_overlap(), degenerate_rotating(rotation_about(Eigen::Vector3d::UnitY(), 0.05))}) {
+    for (const auto& recent : {std::vector<RecentPair>{}, turn}) {
+      const PairPose posed = decide_unmeasured(measured, 3.0, recent, options);
+      EXPECT_EQ(posed.rule, NoOverlapRule::pi);
+      EXPECT_LT(rotation_error(posed.pose.R, pi), 1e-12);
+      EXPECT_NEAR((posed.pose.inverse().t - Eigen::Vector3d(0, 0, 10)).norm(), 0, 1e-9);
+    }
+  }
+}
+
+TEST(NoOverlapRules, MeasuredPairsTakeNoRule) {
+  TwoViewResult measured;
+  measured.geometry = MeasuredGeometry{};
+  measured.geometry->direction = Eigen::Vector3d::UnitZ();
+  const PairPose posed =
+      decide_unmeasured(measured, 1.0, {turning(10, 1), turning(10, 1)}, HeuristicOptions{});
+  EXPECT_EQ(posed.rule, NoOverlapRule::none);
+  EXPECT_EQ(posed.path, PosePath::essential);
+}
+
+TEST(NoOverlapRules, NamesAndOptionsOutOfRange) {
+  EXPECT_EQ(to_string(NoOverlapRule::none), "none");
+  EXPECT_EQ(to_string(NoOverlapRule::pi), "pi");
+  EXPECT_EQ(to_string(NoOverlapRule::pure_rotation), "pure_rotation");
+  EXPECT_EQ(to_string(NoOverlapRule::continued_turn), "continued_turn");
+  EXPECT_EQ(to_string(NoOverlapRule::straight), "straight");
+  for (const std::string name : {"pi", "evidence"})
+    EXPECT_EQ(to_string(parse_no_overlap_policy(name)), name);
+  EXPECT_THROW(parse_no_overlap_policy("straight"), InputError);  // a rule, not a policy
+  for (const auto& change : std::vector<void (*)(NoOverlapOptions&)>{
+           [](NoOverlapOptions& o) { o.min_rotation_inliers = 1; },
+           [](NoOverlapOptions& o) { o.min_rotation_fraction = 1.5; },
+           [](NoOverlapOptions& o) { o.rotation_translation_fraction = -0.1; },
+           [](NoOverlapOptions& o) { o.turn_pairs = 0; },
+           [](NoOverlapOptions& o) { o.min_turn_rate_deg_s = 0; },
+           [](NoOverlapOptions& o) { o.max_axis_deviation_deg = std::nan(""); }}) {
+    HeuristicOptions options;
+    change(options.no_overlap);
+    EXPECT_THROW(options.validate(), InputError);
+  }
+}
+
+}  // namespace
+}  // namespace matchloc
