@@ -27,6 +27,7 @@ struct RunFlags {
   std::string output_format = "tum";
   std::string method = "ransac";
   std::string no_overlap_axis = "y";
+  std::string no_overlap_rule = "evidence";
   std::string scale_source = "const";
   double camera_height = 0;
   std::string frames;

@@ -70,13 +70,19 @@ void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags) {
       ->check(CLI::PositiveNumber);
   command
       .add_option("--min-confident", two_view.min_confident_matches,
-                  "Fewer confident matches: no overlap, rotate by pi")
+                  "Fewer confident matches: no overlap (see --no-overlap-rule)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   command
       .add_option("--no-overlap-axis", flags.no_overlap_axis,
                   "Camera axis of the no-overlap rotation: y (upright camera) or x (on its side)")
       ->check(CLI::IsMember({"x", "y", "z"}))
+      ->capture_default_str();
+  command
+      .add_option("--no-overlap-rule", flags.no_overlap_rule,
+                  "Pairs nothing measured: evidence (a degenerate pair's pure rotation, the turn "
+                  "in progress continued, else straight on) or pi (the paper: pi about the axis)")
+      ->check(CLI::IsMember({"evidence", "pi"}))
       ->capture_default_str();
   command.add_option("--gap", odo.gap_threshold_s, "Flag pairs longer than this many seconds")
       ->check(CLI::PositiveNumber)
@@ -125,6 +131,8 @@ void parse_run_flags(const CLI::App& command, const RunFlags& flags, RunRequest&
   }
   if (given("--no-overlap-axis"))
     heuristics.no_overlap.axis = Eigen::Vector3d::Unit(flags.no_overlap_axis[0] - 'x');
+  if (given("--no-overlap-rule"))
+    heuristics.no_overlap.policy = parse_no_overlap_policy(flags.no_overlap_rule);
   if (!flags.crop.empty()) {
     if (flags.crop[2] <= 0 || flags.crop[3] <= 0) {
       throw InputError("--crop", "width and height must be positive");

@@ -136,9 +136,11 @@ std::optional<ScaleStage> make_scale_stage(const OdometryOptions& options, const
   return std::nullopt;
 }
 
-std::size_t window_capacity(const OdometryOptions& options, bool solved_window) {
-  return solved_window ? std::max(options.window_frames, options.scale.window_frames)
-                       : options.window_frames;
+// The heuristics see the turn in progress in the pairs before the new one.
+std::size_t window_capacity(const OdometryOptions& options, bool solved_window,
+                            const HeuristicStage& heuristics) {
+  const std::size_t frames = std::max(options.window_frames, heuristics.window_frames());
+  return solved_window ? std::max(frames, options.scale.window_frames) : frames;
 }
 
 }  // namespace
@@ -155,7 +157,7 @@ OdometryStream::OdometryStream(const Camera& camera, const Matcher& matcher,
       heuristics_(options.heuristics),
       scale_(make_scale_stage(options, camera, source_, result_)),
       solved_window_(scale_ && options.heuristics.scale_source == ScaleSource::automatic),
-      window_(window_capacity(options, solved_window_)) {}
+      window_(window_capacity(options, solved_window_, heuristics_)) {}
 
 Pose OdometryStream::add(cv::Mat gray, double timestamp, std::size_t index, double decode_ms) {
   if (finished_) throw std::logic_error("OdometryStream::add after finish");

@@ -124,7 +124,14 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
         {"no_overlap",
          {{"axis", vector_json(h.no_overlap.axis)},
           {"angle", h.no_overlap.angle},
-          {"heading", vector_json(h.no_overlap.heading)}}}}},
+          {"heading", vector_json(h.no_overlap.heading)},
+          {"rule", to_string(h.no_overlap.policy)},
+          {"min_rotation_inliers", h.no_overlap.min_rotation_inliers},
+          {"min_rotation_fraction", h.no_overlap.min_rotation_fraction},
+          {"rotation_translation_fraction", h.no_overlap.rotation_translation_fraction},
+          {"turn_pairs", h.no_overlap.turn_pairs},
+          {"min_turn_rate_deg_s", h.no_overlap.min_turn_rate_deg_s},
+          {"max_axis_deviation_deg", h.no_overlap.max_axis_deviation_deg}}}}},
       {"scale",
        {{"ground",
          {{"min_depression_deg", sc.ground.min_depression_deg},
@@ -255,6 +262,15 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
   no_overlap.read("axis", h.no_overlap.axis);
   no_overlap.read("angle", h.no_overlap.angle);
   no_overlap.read("heading", h.no_overlap.heading);
+  std::string rule = to_string(h.no_overlap.policy);
+  no_overlap.read("rule", rule);
+  h.no_overlap.policy = parse_no_overlap_policy(rule);
+  no_overlap.read("min_rotation_inliers", h.no_overlap.min_rotation_inliers);
+  no_overlap.read("min_rotation_fraction", h.no_overlap.min_rotation_fraction);
+  no_overlap.read("rotation_translation_fraction", h.no_overlap.rotation_translation_fraction);
+  no_overlap.read("turn_pairs", h.no_overlap.turn_pairs);
+  no_overlap.read("min_turn_rate_deg_s", h.no_overlap.min_turn_rate_deg_s);
+  no_overlap.read("max_axis_deviation_deg", h.no_overlap.max_axis_deviation_deg);
   no_overlap.finish();
   heuristics.finish();
 

@@ -100,6 +100,7 @@ json pair_json(const io::Sequence& sequence, const PairReport& pair,
           {"dt_s", pair.dt},
           {"gap", pair.gap},
           {"path", to_string(pair.pose.path)},
+          {"no_overlap_rule", to_string(pair.pose.rule)},
           {"scale_source", to_string(pair.pose.scale_origin)},
           {"scale_evidence", scale},
           {"amended_by", pair.amended_by},
@@ -124,7 +125,7 @@ json sequence_json(const io::Sequence& sequence, const OdometryResult& result,
                    const std::string& matches_folder) {
   json pairs = json::array();
   std::vector<double> decode, features, match, estimate, total;
-  std::map<std::string, int> paths;
+  std::map<std::string, int> paths, rules;  // rules: of the pairs nothing measured
   for (const PairReport& pair : result.pairs) {
     pairs.push_back(pair_json(sequence, pair, matches_folder));
     decode.push_back(pair.timings.decode_ms);
@@ -133,6 +134,7 @@ json sequence_json(const io::Sequence& sequence, const OdometryResult& result,
     estimate.push_back(pair.timings.estimate_ms);
     total.push_back(total_ms(pair.timings));
     ++paths[to_string(pair.pose.path)];
+    if (pair.pose.rule != NoOverlapRule::none) ++rules[to_string(pair.pose.rule)];
   }
   const Camera& camera = sequence.camera;
   return {{"id", sequence.id},
@@ -144,6 +146,7 @@ json sequence_json(const io::Sequence& sequence, const OdometryResult& result,
           {"frames_used", result.frame_index.size()},
           {"static_fraction", result.static_fraction},
           {"paths", paths},
+          {"no_overlap_rules", rules},
           {"median_ms",
            {{"decode", median(decode)},
             {"features", median(features)},

@@ -38,8 +38,19 @@ HeuristicStage::HeuristicStage(const HeuristicOptions& options) : options_(optio
 }
 
 void HeuristicStage::process(FrameWindow& window, const Camera&) const {
-  PairReport& pair = window.pairs().back().report;
-  pair.pose = apply_heuristics(pair.two_view, pair.dt, options_);
+  auto& pairs = window.pairs();
+  std::vector<RecentPair> recent;
+  for (std::size_t k = 0; k + 1 < pairs.size(); ++k) {
+    const PairReport& before = pairs[k].report;
+    recent.push_back({before.pose.pose.R, before.dt, before.pose.path, before.pose.rule});
+  }
+  PairReport& pair = pairs.back().report;
+  pair.pose = decide_unmeasured(pair.two_view, pair.dt, recent, options_);
+}
+
+std::size_t HeuristicStage::window_frames() const {
+  const NoOverlapOptions& no = options_.no_overlap;
+  return no.policy == NoOverlapPolicy::paper ? 2 : static_cast<std::size_t>(no.turn_pairs) + 2;
 }
 
 }  // namespace matchloc

@@ -88,13 +88,16 @@ class PairStage {
   virtual void process(FrameWindow& window, const Camera& camera) const = 0;
 };
 
-// The paper's heuristics as the first stage: the measured geometry with its magnitude, or the
-// no-overlap rotation where nothing was measured (pose/heuristics.h).
+// The heuristics as the first stage: the measured geometry with its magnitude, or where
+// nothing was measured the pose its evidence points to, from the pairs before it in the window
+// (decide_unmeasured in pose/heuristics.h; the paper's pi under NoOverlapPolicy::paper).
 class HeuristicStage final : public PairStage {
  public:
   explicit HeuristicStage(const HeuristicOptions& options);
   std::string name() const override { return "heuristics"; }
   void process(FrameWindow& window, const Camera& camera) const override;
+  // The frames the window must hold for the evidence: the new pair and the turn's pairs.
+  std::size_t window_frames() const;
 
  private:
   HeuristicOptions options_;

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "matchers/factory.h"
 #include "pipeline/odometry.h"
 #include "support/shared_data.h"
@@ -74,7 +76,9 @@ TEST(Odometry, StagesAmendPairsInTheWindowAfterTheHeuristics) {
   const OdometryResult plain = run_odometry(sequence, *matcher, options);
   HalveOlderPair halve;
   const OdometryResult halved = run_odometry(sequence, *matcher, options, {&halve});
-  EXPECT_EQ(halve.seen_, 3u);
+  // Three frames, or more where the heuristics look for a turn in progress before the new pair.
+  EXPECT_EQ(halve.seen_,
+            std::max<std::size_t>(3, HeuristicStage(options.heuristics).window_frames()));
   ASSERT_EQ(plain.pairs.size(), 5u);
   ASSERT_EQ(halved.pairs.size(), 5u);
   // Every pair but the last was the older pair of a window once: halved, after the heuristics
@@ -86,6 +90,45 @@ TEST(Odometry, StagesAmendPairsInTheWindowAfterTheHeuristics) {
         << k;
     EXPECT_EQ(halved.pairs[k].amended_by.size(), k + 1 < 5 ? 1u : 0u) << k;
   }
+}
+
+// A pair that the heuristics measured turning `degrees` about camera y in 1 s.
+WindowPair measured_turn(std::size_t from, double degrees) {
+  WindowPair p = pair(from);
+  p.report.dt = 1.0;
+  p.report.pose.path = PosePath::essential;
+  p.report.pose.pose.R = rotation_about(Eigen::Vector3d::UnitY(), degrees * kPi / 180);
+  return p;
+}
+
+TEST(HeuristicStage, ContinuesTheTurnOfThePairsBeforeTheNewOneInTheWindow) {
+  HeuristicOptions options;
+  options.no_overlap.turn_pairs = 2;
+  const HeuristicStage stage(options);
+  ASSERT_EQ(stage.window_frames(), 4u);  // the new pair and the two of the turn
+  FrameWindow window(stage.window_frames());
+  window.start(frame(0));
+  window.push(frame(1), measured_turn(0, 0));
+  window.push(frame(2), measured_turn(1, 9));
+  window.push(frame(3), measured_turn(2, 11));
+  WindowPair lost = pair(3);
+  lost.report.dt = 2.0;
+  lost.report.two_view.failure = MeasurementFailure::no_overlap;
+  window.push(frame(4), std::move(lost));
+  const Camera camera;
+  stage.process(window, camera);
+  const PairPose& posed = window.pairs().back().report.pose;
+  EXPECT_EQ(posed.rule, NoOverlapRule::continued_turn);
+  // 10 degrees/s, for at most the turn's pairs' interval of 1 s.
+  EXPECT_NEAR(rotation_angle(posed.pose.R), 10 * kPi / 180, 1e-9);
+
+  // The paper's flag: pi, and a window of the new pair alone.
+  options.no_overlap.policy = NoOverlapPolicy::paper;
+  const HeuristicStage paper(options);
+  EXPECT_EQ(paper.window_frames(), 2u);
+  paper.process(window, camera);
+  EXPECT_EQ(posed.rule, NoOverlapRule::pi);
+  EXPECT_NEAR(rotation_angle(posed.pose.R), kPi, 1e-9);
 }
 
 }  // namespace
