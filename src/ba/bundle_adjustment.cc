@@ -1,11 +1,10 @@
-#include "ba/bundle_adjustment.h"
-
+// The bundle adjustment on Ceres, built into libmatchloc_bundle.so (bundle_module.h).
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 #include "ba/bundle_costs.h"
-#include "core/error.h"
+#include "ba/bundle_module.h"
 
 namespace matchloc {
 namespace {
@@ -54,34 +53,9 @@ double rms_px(const std::vector<Track>& tracks, const std::vector<std::size_t>& 
   return n ? std::sqrt(sum / static_cast<double>(n)) : 0;
 }
 
-}  // namespace
-
-bool bundle_adjustment_available() { return true; }
-
-void BundleAdjustmentOptions::validate() const {
-  if (!(loss_px > 0)) throw InputError("ba.loss_px", "must be positive");
-  if (max_iterations < 1) throw InputError("ba.max_iterations", "must be at least 1");
-  if (max_points < 1) throw InputError("ba.max_points", "must be at least 1");
-  if (!(length_sigma > 0) || !(min_length_sigma_m > 0))
-    throw InputError("ba.length_sigma", "the length prior's sigmas must be positive");
-  if (threads < 1) throw InputError("--threads", "bundle adjustment needs at least 1 thread");
-}
-
-BundleAdjustmentSummary adjust_bundle(BundleProblem& problem,
-                                      const BundleAdjustmentOptions& options) {
-  options.validate();
+BundleAdjustmentSummary adjust_with_ceres(BundleProblem& problem,
+                                          const BundleAdjustmentOptions& options) {
   const std::size_t frames = problem.camera_from_world.size();
-  const auto check_frame = [&](std::size_t frame, const char* what) {
-    if (frame >= frames)
-      throw std::invalid_argument(std::string("adjust_bundle: ") + what + " names frame " +
-                                  std::to_string(frame) + " of " + std::to_string(frames));
-  };
-  for (const Track& track : problem.tracks)
-    for (const TrackObservation& obs : track.observations) check_frame(obs.frame, "a track");
-  for (const RelativePosePrior& prior : problem.relative_priors)
-    check_frame(prior.from + 1, "a relative prior");
-  for (const LengthPrior& prior : problem.length_priors) check_frame(prior.from + 1, "a length");
-
   BundleAdjustmentSummary summary;
   const std::vector<std::size_t> chosen = chosen_tracks(problem.tracks, options.max_points);
   summary.points = chosen.size();
@@ -146,4 +120,13 @@ BundleAdjustmentSummary adjust_bundle(BundleProblem& problem,
   return summary;
 }
 
+}  // namespace
 }  // namespace matchloc
+
+extern "C" __attribute__((visibility("default"))) const matchloc::bundle_module::Entry*
+matchloc_bundle_entry() {
+  static const matchloc::bundle_module::Entry entry{
+      matchloc::bundle_module::kAbiVersion, sizeof(matchloc::BundleProblem),
+      sizeof(matchloc::BundleAdjustmentOptions), &matchloc::adjust_with_ceres};
+  return &entry;
+}
