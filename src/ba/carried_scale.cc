@@ -5,17 +5,9 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/median.h"
 
 namespace matchloc {
-namespace {
-
-double median_of(std::vector<double> values) {
-  auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-  std::nth_element(values.begin(), mid, values.end());
-  return *mid;
-}
-
-}  // namespace
 
 void CarriedScaleOptions::validate() const {
   if (min_points < 1) throw InputError("carried_scale.min_points", "must be at least 1");

@@ -2,7 +2,7 @@
 # their first use (src/matchers), which the matchers library builds along. Nor, thanks to
 # lazy_imgcodecs.cc and --as-needed, OpenCV's imgcodecs, opened at the first image read or written.
 add_executable(matchloc main.cc run_command.cc eval_command.cc synth_command.cc demo_command.cc
-  features_command.cc train_command.cc live.cc
+  features_command.cc train_command.cc calibrate_command.cc live.cc
   lazy_imgcodecs.cc)
 target_link_libraries(matchloc PRIVATE matchloc_pipeline matchloc_stage2_refine matchloc_synth matchloc_eval
   CLI11::CLI11

@@ -16,6 +16,7 @@ namespace matchloc::cli {
 void add_run_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_synth_command(CLI::App& app);
+void add_calibrate_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
 void add_features_command(CLI::App& app);
 void add_train_command(CLI::App& app);

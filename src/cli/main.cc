@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   matchloc::cli::add_run_command(app);
   matchloc::cli::add_eval_command(app);
   matchloc::cli::add_synth_command(app);
+  matchloc::cli::add_calibrate_command(app);
   matchloc::cli::add_demo_command(app);
   matchloc::cli::add_features_command(app);
   matchloc::cli::add_train_command(app);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/median.h"
 
 namespace matchloc {
 namespace {
@@ -170,8 +171,7 @@ void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& o
     if (lengths[k] && pairs[k].pose.path == PosePath::essential && pairs[k].dt > 0)
       speeds.push_back(*lengths[k] / pairs[k].dt);
   if (speeds.empty()) return;
-  auto mid = speeds.begin() + static_cast<std::ptrdiff_t>(speeds.size() / 2);
-  std::nth_element(speeds.begin(), mid, speeds.end());
+  const double median_speed = median_of(speeds);
   std::vector<PairReport*> unreached;
   std::vector<ChainPair> rest;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
@@ -184,7 +184,7 @@ void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& o
     ChainPair link = chain[k];
     if (rest.empty() || unreached.back() != &pairs[k - 1]) link.ratio.reset();  // a new run
     if (r.dt > 0 && std::isfinite(r.dt))
-      link.absolute = ChainMeasurement{*mid * r.dt, options.assumed_sigma};
+      link.absolute = ChainMeasurement{median_speed * r.dt, options.assumed_sigma};
     unreached.push_back(&r);
     rest.push_back(link);
   }

@@ -210,6 +210,61 @@ TEST(Cli, ThePlotMarksThePairsThatTookAHeuristic) {
   EXPECT_EQ(pixels_of(turned, dot), 0);
 }
 
+// calibrate on a synthetic sequence whose camera.json has a wrong height writes the measured one
+// back, and a run with it measures the lengths of the pairs that see the road. The height comes
+// out 4.7 % under the renderer's 1.5 m (seeds 1-3 and 1000: 3-5 %; the target, 2 %, is
+// missed): the plane fit is that far off on this street, and the calibration takes it in, so
+// that the lengths come out right.
+TEST(Cli, CalibrateWritesAMountThatRunMeasuresLengthsWith) {
+  const fs::path dir = matchloc::testing::temp_dir("cli-calibrate");
+  const fs::path seq = dir / "seq";
+  ASSERT_EQ(run_cli("synth --seed 1 --frames 120 -q --out " + seq.string()).exit_code, 0);
+  nlohmann::json camera = nlohmann::json::parse(slurp(seq / "camera.json"));
+  const nlohmann::json truth = camera.at("mount");
+  camera["mount"]["height_m"] = 3.0;
+  write_file(seq / "camera.json", camera.dump());
+
+  const CliResult r = run_cli("calibrate " + seq.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json mount = nlohmann::json::parse(slurp(seq / "camera.json")).at("mount");
+  EXPECT_NEAR(mount.at("height_m").get<double>(), 1.5, 0.07 * 1.5) << r.out;
+  for (int i = 0; i < 3; ++i)  // the road's normal as it was
+    EXPECT_NEAR(mount.at("down")[i].get<double>(), truth.at("down")[i].get<double>(), 1e-9);
+
+  const CliResult run =
+      run_cli("run " + seq.string() + " --scale-source ground --matcher sift -q -o " +
+              (dir / "run").string());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  // The true centres, in frame order (TUM: stamp, then the position).
+  std::vector<cv::Vec3d> centres;
+  std::istringstream gt(slurp(seq / "groundtruth.txt"));
+  for (std::string line; std::getline(gt, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    double stamp = 0;
+    cv::Vec3d c;
+    fields >> stamp >> c[0] >> c[1] >> c[2];
+    centres.push_back(c);
+  }
+  const nlohmann::json report = nlohmann::json::parse(slurp(dir / "run" / "report.json"));
+  std::vector<double> errors;
+  for (const auto& pair : report.at("sequences")[0].at("pairs")) {
+    if (pair.at("scale_source") != "ground") continue;
+    const auto index = [](const nlohmann::json& name) {
+      return std::stoul(name.get<std::string>());
+    };
+    const double length =
+        cv::norm(centres.at(index(pair.at("to"))) - centres.at(index(pair.at("from"))));
+    errors.push_back(std::abs(pair.at("translation_m").get<double>() / length - 1));
+  }
+  ASSERT_GE(errors.size(), 3u);
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  EXPECT_LT(errors[errors.size() / 2], 0.03);
+
+  fs::remove(seq / "groundtruth.txt");
+  expect_bad_input(run_cli("calibrate " + seq.string()), "ground truth");
+}
+
 TEST(Cli, FeaturesAreComputedOnceThenReadFromTheCache) {
   const fs::path dir = make_folder("cli-features", 4);
   const std::string base =

@@ -1,0 +1,74 @@
+#include "pipeline/calibration.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/median.h"
+
+namespace matchloc {
+namespace {
+
+struct MeasuredPair {
+  std::size_t from = 0, to = 0;
+  std::vector<Match> matches;
+  MeasuredGeometry geometry;
+};
+
+}  // namespace
+
+void MountCalibrationOptions::validate() const {
+  odometry.validate();
+  ground.validate();
+  if (!(down.norm() > 0)) throw InputError("--down", "the road's down direction must be non-zero");
+  if (min_pairs < 1) throw InputError("calibration.min_pairs", "must be at least 1");
+}
+
+MountCalibration calibrate_mount(const io::Sequence& sequence, const Matcher& matcher,
+                                 const MountCalibrationOptions& options) {
+  options.validate();
+  if (!sequence.ground_truth)
+    throw InputError(sequence.source, "calibrating the mount needs the sequence's ground truth");
+  std::vector<MeasuredPair> measured;
+  OdometryOptions odometry = options.odometry;
+  odometry.on_pair_measured = [&](const WindowFrame& from, const WindowFrame& to,
+                                  const WindowPair& pair) {
+    const std::optional<MeasuredGeometry>& geometry = pair.report.two_view.geometry;
+    if (geometry && geometry->model == GeometryModel::essential)
+      measured.push_back({from.index, to.index, pair.matches, *geometry});
+  };
+  run_odometry(sequence, matcher, odometry);
+
+  MountCalibration result;
+  result.pairs = measured.size();
+  // A unit height: each plane's scale is then 1 / its distance in baseline units.
+  GroundPlaneOptions held = options.ground;
+  held.fit_normal = false;  // as the scale stage fits it
+  result.mount.down = options.down.normalized();
+  const CameraMount calibrated{1.0, result.mount.down};
+  const std::vector<Pose>& truth = *sequence.ground_truth;
+  std::vector<double> heights;
+  for (const MeasuredPair& pair : measured) {
+    const auto fit =
+        fit_ground_plane(pair.matches, pair.geometry, sequence.camera, calibrated, held);
+    if (!fit || !fit->confident || !(fit->scale > 0)) continue;
+    const double baseline = (truth.at(pair.to).t - truth.at(pair.from).t).norm();
+    if (!(baseline > 0)) continue;
+    heights.push_back(baseline / fit->scale);
+  }
+  result.height_pairs = heights.size();
+  if (heights.size() < options.min_pairs) {
+    throw InputError(sequence.source, "only " + std::to_string(heights.size()) + " of " +
+                                          std::to_string(result.pairs) +
+                                          " pairs see the road confidently; calibrating needs " +
+                                          std::to_string(options.min_pairs) +
+                                          " (is --down right?)");
+  }
+  result.mount.height_m = median_of(heights);
+  std::vector<double> deviations;
+  for (const double h : heights) deviations.push_back(std::abs(h - result.mount.height_m));
+  result.height_spread = 1.4826 * median_of(deviations) / result.mount.height_m;
+  return result;
+}
+
+}  // namespace matchloc
