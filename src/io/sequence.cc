@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iterator>
 #include <stdexcept>
+#include <system_error>
 
 #include "core/error.h"
 #include "io/image.h"
@@ -70,7 +71,8 @@ void keep_selected(Sequence& sequence, const ReadOptions& options) {
 
 Sequence finish_sequence(Sequence sequence, const std::string& camera_file) {
   for (const Frame& frame : sequence.frames) {
-    if (!fs::is_regular_file(frame.image_path)) {
+    std::error_code error;  // a name too long for the file system is a missing image too
+    if (!fs::is_regular_file(frame.image_path, error)) {
       throw InputError(frame.image_path,
                        "image of frame '" + frame.name + "' of " + sequence.source + " is missing");
     }

@@ -531,7 +531,9 @@ TEST(TumFormat, RejectsBadInput) {
       {{"10.2 rgb/10.200000.png\n10.1 rgb/11.500000.png\n", "rgb.txt:2: timestamp 10.1 is before"},
        {"10.2\n", "rgb.txt:1: expected 'timestamp filename'"},
        {"# nothing\n", "rgb.txt: lists no frames"},
-       {"10.2 rgb/gone.png\n", "gone.png: image of frame 'rgb/gone.png'"}},
+       {"10.2 rgb/gone.png\n", "gone.png: image of frame 'rgb/gone.png'"},
+       // Found by fuzz_tum_rgb: a name too long for the file system threw filesystem_error.
+       {"10.2 " + std::string(300, 'n') + ".png\n", "is missing"}},
       [&] { return read(dir); });
   write_text(dir / "rgb.txt", "10.2 rgb/10.200000.png\n");
   fs::remove(dir / "camera.json");
