@@ -265,6 +265,11 @@ TEST(Cli, CalibrateWritesAMountThatRunMeasuresLengthsWith) {
   expect_bad_input(run_cli("calibrate " + seq.string()), "ground truth");
 }
 
+TEST(Cli, CalibrateRejectsAZeroDown) {
+  const fs::path dir = make_folder("cli-calibrate-bad");
+  expect_bad_input(run_cli("calibrate " + dir.string() + " --down 0 0 0"), "--down");
+}
+
 TEST(Cli, FeaturesAreComputedOnceThenReadFromTheCache) {
   const fs::path dir = make_folder("cli-features", 4);
   const std::string base =
