@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "core/median.h"
 #include "core/pose.h"
 
 namespace matchloc {
@@ -79,6 +80,43 @@ void GroundPlaneOptions::validate() const {
   if (!(max_standard_error > 0)) throw InputError("ground.max_standard_error", "must be positive");
   if (iterations < 1) throw InputError("ground.iterations", "must be at least 1");
   triangulation.validate();
+}
+
+Eigen::Vector3d travel_direction(const MeasuredGeometry& geometry) {
+  // t = -R c for camera b's centre c in camera a.
+  return -(geometry.R.transpose() * geometry.direction);
+}
+
+Eigen::Vector3d level_with_travel(const std::vector<Eigen::Vector3d>& travel,
+                                  const Eigen::Vector3d& down, double max_deviation_deg) {
+  const Eigen::Vector3d d = down.normalized();
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  std::vector<double> elevations;  // of each direction above the plane normal to `down`
+  for (const Eigen::Vector3d& c : travel) {
+    if (!(c.norm() > 1e-9)) continue;
+    const Eigen::Vector3d u = c.normalized();
+    sum += sum.dot(u) < 0 ? -u : u;  // reversing is travel along the same line
+    elevations.push_back(-std::asin(std::clamp(u.dot(d), -1.0, 1.0)));
+  }
+  const Eigen::Vector3d forward = sum - sum.dot(d) * d;  // the mean direction, levelled
+  if (!(forward.norm() > 1e-9)) return d;
+  // The median elevation, and only about the lateral axis. A pair that barely moved (rolling to
+  // a stop) has a direction off by degrees, which moves a mean; and the plane that holds all
+  // the directions is free to roll about them while the car drives nearly straight (2-9 degrees
+  // in a test, for one such direction). On KITTI 07 that plane gave R_t 0.32-0.33 m, this 0.36.
+  const double e = median_of(elevations);
+  if (std::abs(e) > degrees_to_radians(max_deviation_deg)) return d;
+  // A tilt within twice the median's own standard error (1.4826 MAD / sqrt n) is noise: a
+  // calibrated normal stays as it is. Three directions at least, for a spread to judge by.
+  if (elevations.size() < 3) return d;
+  std::vector<double> deviations;
+  for (const double x : elevations) deviations.push_back(std::abs(x - e));
+  const double standard_error =
+      1.4826 * median_of(deviations) / std::sqrt(static_cast<double>(elevations.size()));
+  if (std::abs(e) <= 2 * standard_error) return d;
+  // Travel at elevation e is cos(e) forward - sin(e) down (down points to the road): n is
+  // perpendicular to it in their plane.
+  return (std::cos(e) * d + std::sin(e) * forward.normalized()).normalized();
 }
 
 std::optional<GroundPlaneFit> fit_ground_plane(const std::vector<Match>& matches,

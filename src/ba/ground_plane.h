@@ -24,6 +24,12 @@ struct GroundPlaneOptions {
   // (median); held, it is 4-6 % long.
   bool fit_normal = false;
   double max_normal_deviation_deg = 5.0;
+  // Before a held normal is used, turn `down` the least that makes it perpendicular to the
+  // directions of travel of the measured pairs around it (level_with_travel): a vehicle drives
+  // on its road. The road's normal is the least known part of a mount, and the scale depends on
+  // it steeply: on KITTI 07 at 1 Hz, +y tilted 1 degree towards the front gives R_t 0.36 m and
+  // +y itself 0.69 m; the directions of travel put it 0.8-1.0 degrees there.
+  bool normal_from_travel = true;
   double inlier_tolerance = 0.05;  // |height - d| / d for a point on the plane
   int min_inliers = 8;
   // A plane with more candidates below it than this share of its inliers is not the road.
@@ -43,6 +49,18 @@ struct GroundPlaneFit {
   double standard_error = 0;                          // of the distance, relative to it
   bool confident = false;  // enough inliers and standard_error within the bound
 };
+
+// The direction of travel of a measured pair: camera b's centre in camera a, unit (zero when
+// stationary).
+Eigen::Vector3d travel_direction(const MeasuredGeometry& geometry);
+
+// `down` turned about the lateral axis (across the mean direction of travel) until it is
+// perpendicular to the median direction of travel (either sign: reversing is travel too); the
+// roll stays the mount's. `down` itself for fewer than three directions, a tilt within twice
+// its standard error, or one beyond max_deviation_deg (the camera is not on a vehicle: a
+// handheld one).
+Eigen::Vector3d level_with_travel(const std::vector<Eigen::Vector3d>& travel,
+                                  const Eigen::Vector3d& down, double max_deviation_deg);
 
 // The road plane of a measured pair, fitted by RANSAC over the triangulated inliers below the
 // horizon (the normal held at or near `mount.down`), with no more than a share of them below it,

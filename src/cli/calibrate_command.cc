@@ -36,8 +36,9 @@ void add_calibrate_command(CLI::App& app) {
       ->capture_default_str();
   command
       ->add_option("--down", flags->down,
-                   "The guess of the road's down direction in the camera frame, x y z "
-                   "(default: camera.json's, else 0 1 0; 1 0 0 for a camera on its side)")
+                   "The guess of the road's down direction in the camera frame, x y z, "
+                   "levelled with the directions of travel (default: camera.json's, else 0 1 "
+                   "0; 1 0 0 for a camera on its side)")
       ->expected(3);
   command->callback([flags] {
     io::ReadOptions read;

@@ -45,6 +45,12 @@ MountCalibration calibrate_mount(const io::Sequence& sequence, const Matcher& ma
   GroundPlaneOptions held = options.ground;
   held.fit_normal = false;  // as the scale stage fits it
   result.mount.down = options.down.normalized();
+  if (options.ground.normal_from_travel) {  // over the whole sequence, not a window
+    std::vector<Eigen::Vector3d> travel;
+    for (const MeasuredPair& pair : measured) travel.push_back(travel_direction(pair.geometry));
+    result.mount.down =
+        level_with_travel(travel, result.mount.down, options.ground.max_normal_deviation_deg);
+  }
   const CameraMount calibrated{1.0, result.mount.down};
   const std::vector<Pose>& truth = *sequence.ground_truth;
   std::vector<double> heights;

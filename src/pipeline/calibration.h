@@ -1,7 +1,8 @@
 // pipeline: the camera's height calibrated from a sequence with ground truth (`matchloc
-// calibrate`): the median over the ground planes that stage 1's pairs see confidently of each
-// plane's distance in baseline units times the pair's true baseline length. What the metric
-// scale (--scale-source ground|auto) then uses; a bias of the plane fit is taken in with it.
+// calibrate`): the road's normal levelled with the directions of travel, then the median over the
+// ground planes that stage 1's pairs see confidently of each plane's distance in baseline units
+// times the pair's true baseline length. What the metric scale (--scale-source ground|auto) then
+// uses; a bias of the plane fit is taken in with it.
 #pragma once
 
 #include <cstddef>
@@ -16,11 +17,11 @@ namespace matchloc {
 
 struct MountCalibrationOptions {
   OdometryOptions odometry;  // stage 1 (its scale is not used)
-  // The planes are held at the road's normal `down` (camera.json's mount, else +y; --down),
-  // as the scale stage holds them. It is not calibrated: a normal fitted freely per pair tilts
-  // towards the far points, whose depths are the least certain (1.4 degrees on a synthetic
-  // street, which put the height 30 % high), and the normal under which the most planes are
-  // confident is 1-3 degrees off too.
+  // The planes are held at the road's normal: `down` (camera.json's mount, else +y; --down),
+  // levelled with the sequence's directions of travel where ground.normal_from_travel (as the
+  // scale stage levels it over its window), and that normal is written with the height. It is
+  // not fitted freely per pair: such a normal tilts towards the far points, whose depths are the
+  // least certain (1.4 degrees on a synthetic street, which put the height 30 % high).
   GroundPlaneOptions ground;
   Eigen::Vector3d down = Eigen::Vector3d::UnitY();
   std::size_t min_pairs = 3;  // confident ground planes needed for a calibration

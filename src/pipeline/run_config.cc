@@ -136,6 +136,7 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
        {{"ground",
          {{"min_depression_deg", sc.ground.min_depression_deg},
           {"fit_normal", sc.ground.fit_normal},
+          {"normal_from_travel", sc.ground.normal_from_travel},
           {"max_normal_deviation_deg", sc.ground.max_normal_deviation_deg},
           {"inlier_tolerance", sc.ground.inlier_tolerance},
           {"min_inliers", sc.ground.min_inliers},
@@ -297,6 +298,7 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
   ObjectReader ground = scale.child("ground");
   ground.read("min_depression_deg", sc.ground.min_depression_deg);
   ground.read("fit_normal", sc.ground.fit_normal);
+  ground.read("normal_from_travel", sc.ground.normal_from_travel);
   ground.read("max_normal_deviation_deg", sc.ground.max_normal_deviation_deg);
   ground.read("inlier_tolerance", sc.ground.inlier_tolerance);
   ground.read("min_inliers", sc.ground.min_inliers);

@@ -101,7 +101,17 @@ void ScaleStage::process(FrameWindow& window, const Camera& camera) const {
   if (report.pose.path == PosePath::stationary) return;  // no translation to scale
   const bool measured = report.pose.path == PosePath::essential && report.two_view.geometry;
   if (measured) {
-    report.ground = fit_ground_plane(current.matches, *report.two_view.geometry, camera, mount_,
+    CameraMount mount = mount_;
+    if (options_.ground.normal_from_travel) {
+      std::vector<Eigen::Vector3d> travel;
+      for (const WindowPair& p : pairs) {
+        if (p.report.pose.path == PosePath::essential && p.report.two_view.geometry)
+          travel.push_back(travel_direction(*p.report.two_view.geometry));
+      }
+      mount.down =
+          level_with_travel(travel, mount_.down, options_.ground.max_normal_deviation_deg);
+    }
+    report.ground = fit_ground_plane(current.matches, *report.two_view.geometry, camera, mount,
                                      options_.ground);
   }
   if (source_ == ScaleSource::ground) {

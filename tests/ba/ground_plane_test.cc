@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -105,6 +106,60 @@ TEST(GroundPlane, NothingForAStationaryGeometryAndBadOptionsThrow) {
   bad.inlier_tolerance = 0;
   EXPECT_THROW(fit_ground_plane(scene.matches, scene.geometry, camera, CameraMount{1.65}, bad),
                InputError);
+}
+
+TEST(GroundPlane, TravelDirectionIsCameraBsCentreInCameraA) {
+  MeasuredGeometry geometry;
+  geometry.R = rotation_about(Eigen::Vector3d::UnitY(), 0.4);
+  const Eigen::Vector3d centre = Eigen::Vector3d(0.3, -0.02, 1.0).normalized();
+  geometry.direction = -(geometry.R * centre);  // t = -R c
+  EXPECT_LT((travel_direction(geometry) - centre).norm(), 1e-12);
+}
+
+// A camera pitched 1 degree down towards a flat road (its true down is +y tilted by 1 degree about
+// camera x) drives straight on, then turns; its directions of travel carry 0.3 degrees of noise,
+// and one pair, rolling to a stop, 4 degrees. The mount says
+// +y.
+TEST(GroundPlane, LevelsTheHeldNormalWithTheDirectionsOfTravel) {
+  const double pitch = 1.0 * kPi / 180;
+  const Eigen::Matrix3d tilt = rotation_about(Eigen::Vector3d::UnitX(), pitch);
+  const Eigen::Vector3d down = tilt * Eigen::Vector3d::UnitY();
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0, 0.3 * kPi / 180);
+  const auto travel_at = [&](double heading, double error) {  // on the road, then noise
+    const Eigen::Vector3d on_road =
+        tilt * rotation_about(Eigen::Vector3d::UnitY(), heading) * Eigen::Vector3d::UnitZ();
+    return Eigen::Vector3d(rotation_about(Eigen::Vector3d::UnitX(), error) * on_road);
+  };
+  std::vector<Eigen::Vector3d> straight, turning;
+  for (int i = 0; i < 8; ++i) straight.push_back(travel_at(0.02 * i, noise(rng)));
+  for (int i = 0; i < 8; ++i) turning.push_back(travel_at(0.15 * i, noise(rng)));
+  straight.push_back(travel_at(0, 4.0 * kPi / 180));
+  const double max_deviation = 5.0;
+  const auto degrees_off = [&](const Eigen::Vector3d& n) {
+    return std::acos(std::min(1.0, n.dot(down))) * 180 / kPi;
+  };
+  const Eigen::Vector3d up_right = Eigen::Vector3d::UnitY();
+  EXPECT_NEAR(degrees_off(up_right), 1.0, 1e-9);
+  EXPECT_LT(degrees_off(level_with_travel(straight, up_right, max_deviation)), 0.3);
+  // Turning, part of the tilt is a roll about the mean direction of travel, which it leaves.
+  EXPECT_LT(degrees_off(level_with_travel(turning, up_right, max_deviation)), 0.6);
+  // The roll is what driving straight leaves open: held at the mount's.
+  const Eigen::Vector3d rolled = rotation_about(Eigen::Vector3d::UnitZ(), 0.02) * up_right;
+  const Eigen::Vector3d levelled = level_with_travel(straight, rolled, max_deviation);
+  EXPECT_NEAR(levelled.x(), rolled.x(), 2e-3);
+  // Nothing to level with, or directions that put the road steeper than the bound (a camera in
+  // someone's hand): the mount's own.
+  EXPECT_EQ(level_with_travel({}, up_right, max_deviation), up_right);
+  EXPECT_EQ(level_with_travel({Eigen::Vector3d::Zero()}, up_right, max_deviation), up_right);
+  const std::vector<Eigen::Vector3d> steep(3, Eigen::Vector3d(0, 0.5, 1));
+  EXPECT_EQ(level_with_travel(steep, up_right, max_deviation), up_right);
+  // A tilt within its noise: the mount's (here one already levelled).
+  std::vector<Eigen::Vector3d> noisy;
+  for (int i = 0; i < 8; ++i)
+    noisy.push_back(travel_at(0.02 * i, 0.2 * kPi / 180 * (i % 2 ? 1 : -1)));
+  EXPECT_EQ(level_with_travel(noisy, down, max_deviation), down);
+  EXPECT_EQ(level_with_travel({straight[0], straight[1]}, up_right, max_deviation), up_right);
 }
 
 }  // namespace

@@ -222,14 +222,22 @@ TEST(Cli, CalibrateWritesAMountThatRunMeasuresLengthsWith) {
   nlohmann::json camera = nlohmann::json::parse(slurp(seq / "camera.json"));
   const nlohmann::json truth = camera.at("mount");
   camera["mount"]["height_m"] = 3.0;
+  camera["mount"]["down"] = {0, 1, 0};  // the renderer's camera is pitched 2.3 degrees
   write_file(seq / "camera.json", camera.dump());
 
   const CliResult r = run_cli("calibrate " + seq.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json mount = nlohmann::json::parse(slurp(seq / "camera.json")).at("mount");
   EXPECT_NEAR(mount.at("height_m").get<double>(), 1.5, 0.07 * 1.5) << r.out;
-  for (int i = 0; i < 3; ++i)  // the road's normal as it was
-    EXPECT_NEAR(mount.at("down")[i].get<double>(), truth.at("down")[i].get<double>(), 1e-9);
+  // The road's normal, levelled with the directions of travel.
+  cv::Vec3d down, true_down;
+  for (int i = 0; i < 3; ++i) {
+    down[i] = mount.at("down")[i].get<double>();
+    true_down[i] = truth.at("down")[i].get<double>();
+  }
+  EXPECT_LT(std::acos(std::min(1.0, down.dot(true_down) / cv::norm(down) / cv::norm(true_down))),
+            0.3 * CV_PI / 180)
+      << r.out;
 
   const CliResult run =
       run_cli("run " + seq.string() + " --scale-source ground --matcher sift -q -o " +

@@ -58,6 +58,7 @@ TEST(RunConfig, RoundTripsEveryOption) {
   request.odometry.mask.crop = cv::Rect(1, 2, 30, 40);
   request.odometry.gap_threshold_s = 7;
   request.odometry.scale.ground.fit_normal = true;
+  request.odometry.scale.ground.normal_from_travel = false;
   request.odometry.scale.window_frames = 5;
   request.odometry.mount = CameraMount{1.65, Eigen::Vector3d(0, 0.99, 0.02)};
   request.output_format = io::TrajectoryFormat::kitti;
@@ -77,6 +78,7 @@ TEST(RunConfig, RoundTripsEveryOption) {
   ASSERT_TRUE(back.odometry.mask.crop);
   EXPECT_EQ(back.odometry.mask.crop->height, 40);
   EXPECT_TRUE(back.odometry.scale.ground.fit_normal);
+  EXPECT_FALSE(back.odometry.scale.ground.normal_from_travel);
   EXPECT_EQ(back.odometry.scale.window_frames, 5u);
   ASSERT_TRUE(back.odometry.mount);
   EXPECT_EQ(back.odometry.mount->height_m, 1.65);
