@@ -149,9 +149,16 @@ TEST(Odometry, Kitti07GroundPlaneScaleWithoutASpeed) {
   }
   EXPECT_LT(translation_m, 0.4);
 
+  // The ground source alone levels its normal over the same window: the directions put it
+  // 0.8-1.0 degrees from +y, towards the front (the first pairs have too few directions).
   const io::Sequence sequence = kitti07_at_1hz(6);
-  options.heuristics.scale_source = ScaleSource::ground;  // needs a mount, from somewhere
-  options.mount.reset();
+  options.heuristics.scale_source = ScaleSource::ground;
+  const OdometryResult ground = run_odometry(sequence, *make_matcher("sift"), options);
+  int levelled = 0;
+  for (const PairReport& pair : ground.pairs)
+    levelled += pair.ground && pair.ground->normal.z() > std::sin(0.5 * kPi / 180);
+  EXPECT_GE(levelled, 5);  // 8 measured; none when its window held one pair
+  options.mount.reset();   // the ground source needs one, from somewhere
   EXPECT_THROW(run_odometry(sequence, *make_matcher("sift"), options), InputError);
 }
 
