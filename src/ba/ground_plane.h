@@ -25,10 +25,10 @@ struct GroundPlaneOptions {
   bool fit_normal = false;
   double max_normal_deviation_deg = 5.0;
   // Before a held normal is used, turn `down` the least that makes it perpendicular to the
-  // directions of travel of the measured pairs around it (level_with_travel): a vehicle drives
-  // on its road. The road's normal is the least known part of a mount, and the scale depends on
-  // it steeply: on KITTI 07 at 1 Hz, +y tilted 1 degree towards the front gives R_t 0.36 m and
-  // +y itself 0.69 m; the directions of travel put it 0.8-1.0 degrees there.
+  // directions of travel of the sequence's measured pairs so far (level_with_travel): a vehicle
+  // drives on its road. The road's normal is the least known part of a mount, and the scale
+  // depends on it steeply: on KITTI 07 at 1 Hz, +y tilted 1 degree towards the front gives R_t
+  // 0.36 m and +y itself 0.69 m; the directions of travel put it 0.8-1.0 degrees there.
   bool normal_from_travel = true;
   double inlier_tolerance = 0.05;  // |height - d| / d for a point on the plane
   int min_inliers = 8;

@@ -137,13 +137,11 @@ std::optional<ScaleStage> make_scale_stage(const OdometryOptions& options, const
   return std::nullopt;
 }
 
-// The heuristics see the turn in progress in the pairs before the new one; the scale stage
-// levels the road's normal with the directions of travel in its window (and, automatic, solves
-// the lengths over it).
-std::size_t window_capacity(const OdometryOptions& options, bool scale_stage,
+// The heuristics see the turn in progress in the pairs before the new one.
+std::size_t window_capacity(const OdometryOptions& options, bool solved_window,
                             const HeuristicStage& heuristics) {
   std::size_t frames = std::max(options.window_frames, heuristics.window_frames());
-  if (scale_stage) frames = std::max(frames, options.scale.window_frames);
+  if (solved_window) frames = std::max(frames, options.scale.window_frames);
   if (options.bundle.mode == BundleMode::window)
     frames = std::max(frames, options.bundle.window_frames);
   return frames;
@@ -169,7 +167,7 @@ OdometryStream::OdometryStream(const Camera& camera, const Matcher& matcher,
       scale_(make_scale_stage(options, camera, source_, result_)),
       bundle_(make_bundle_stage(options.bundle)),
       solved_window_(scale_ && options.heuristics.scale_source == ScaleSource::automatic),
-      window_(window_capacity(options, scale_.has_value(), heuristics_)) {}
+      window_(window_capacity(options, solved_window_, heuristics_)) {}
 
 Pose OdometryStream::add(cv::Mat gray, double timestamp, std::size_t index, double decode_ms) {
   if (finished_) throw std::logic_error("OdometryStream::add after finish");

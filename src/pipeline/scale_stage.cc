@@ -43,13 +43,12 @@ std::vector<ChainPair> chain_of(const std::vector<const PairReport*>& pairs,
     // A measured ratio that would change the speed by more than max_speed_change from one pair
     // to the next is a wrong one (two points on a moving car, say): a weak ratio that no ground
     // plane contradicts would otherwise carry it into every pair it links.
-    const bool plausible =
-        r.carried && r.carried->ratio > 0 &&
-        (!timed || std::abs(std::log(r.carried->ratio * before.dt / r.dt)) <=
-                       std::log(o.max_speed_change));
+    const bool plausible = r.carried && r.carried->ratio > 0 &&
+                           (!timed || std::abs(std::log(r.carried->ratio * before.dt / r.dt)) <=
+                                          std::log(o.max_speed_change));
     if (plausible && r.carried->confident) {
-      chain[k].ratio = ChainMeasurement{r.carried->ratio,
-                                        std::max(r.carried->standard_error, o.carried_sigma)};
+      chain[k].ratio =
+          ChainMeasurement{r.carried->ratio, std::max(r.carried->standard_error, o.carried_sigma)};
     } else if (plausible && r.carried->points >= 2) {
       chain[k].ratio = ChainMeasurement{r.carried->ratio,
                                         std::max(r.carried->standard_error, o.weak_ratio_sigma)};
@@ -103,13 +102,9 @@ void ScaleStage::process(FrameWindow& window, const Camera& camera) const {
   if (measured) {
     CameraMount mount = mount_;
     if (options_.ground.normal_from_travel) {
-      std::vector<Eigen::Vector3d> travel;
-      for (const WindowPair& p : pairs) {
-        if (p.report.pose.path == PosePath::essential && p.report.two_view.geometry)
-          travel.push_back(travel_direction(*p.report.two_view.geometry));
-      }
+      travel_.push_back(travel_direction(*report.two_view.geometry));
       mount.down =
-          level_with_travel(travel, mount_.down, options_.ground.max_normal_deviation_deg);
+          level_with_travel(travel_, mount_.down, options_.ground.max_normal_deviation_deg);
     }
     report.ground = fit_ground_plane(current.matches, *report.two_view.geometry, camera, mount,
                                      options_.ground);
@@ -138,10 +133,10 @@ void ScaleStage::process(FrameWindow& window, const Camera& camera) const {
   if (oldest.pose.path != PosePath::stationary &&
       (is_measured_metric(oldest.pose.scale_origin) ||
        oldest.pose.scale_origin == ScaleOrigin::recent_speed)) {
-    chain.front().absolute = ChainMeasurement{
-        oldest.pose.pose.t.norm(), oldest.pose.scale_origin == ScaleOrigin::recent_speed
-                                       ? options_.assumed_sigma
-                                       : options_.prior_sigma};
+    chain.front().absolute = ChainMeasurement{oldest.pose.pose.t.norm(),
+                                              oldest.pose.scale_origin == ScaleOrigin::recent_speed
+                                                  ? options_.assumed_sigma
+                                                  : options_.prior_sigma};
   }
   std::vector<PairReport*> targets;
   for (WindowPair& p : pairs) targets.push_back(&p.report);

@@ -49,6 +49,11 @@ class ScaleStage final : public PairStage {
   ScaleSource source_;
   CameraMount mount_;
   ScaleOptions options_;
+  // The directions of travel of the sequence's measured pairs so far, which level the road's
+  // normal (GroundPlaneOptions::normal_from_travel): the mount is rigid, so each tells of the same
+  // normal, and all of them average its noise down (on KITTI 07, R_t 0.305 m against 0.344 over
+  // the window's alone). A stage serves one sequence, as the stream that makes it.
+  mutable std::vector<Eigen::Vector3d> travel_;
 };
 
 // The lengths of all of a sequence's pairs solved from the evidence the scale stage left on them
