@@ -29,8 +29,9 @@ struct RunFlags {
   std::string method = "ransac";
   std::string no_overlap_axis = "y";
   std::string no_overlap_rule = "evidence";
-  std::string scale_source = "const";
-  std::string bundle_mode = "off";
+  std::string scale_source = "auto";
+  std::string bundle_mode = bundle_adjustment_available() ? "window" : "off";
+  bool paper = false;  // --paper: the paper's stage 1
   double camera_height = 0;
   std::string frames;
   std::vector<int> crop;

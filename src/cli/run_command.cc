@@ -74,6 +74,9 @@ void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags) {
                   "frames adjusted as each arrives, the pairs' lengths as priors)")
       ->check(CLI::IsMember({"off", "window"}))
       ->capture_default_str();
+  command.add_flag("--paper", flags.paper,
+                   "The paper's stage 1: --scale-source const --ba off --no-overlap-rule pi (flags "
+                   "given with it override it)");
   command.add_option("--ba-window", odo.bundle.window_frames, "Frames the bundle adjustment sees")
       ->check(CLI::Range(3, 50))
       ->capture_default_str();
@@ -131,6 +134,11 @@ void parse_run_flags(const CLI::App& command, const RunFlags& flags, RunRequest&
   if (given("--method"))
     request.odometry.two_view.ransac.method = parse_robust_method(flags.method);
   HeuristicOptions& heuristics = request.odometry.heuristics;
+  if (flags.paper) {
+    heuristics.scale_source = ScaleSource::constant;
+    request.odometry.bundle.mode = BundleMode::off;
+    heuristics.no_overlap.policy = NoOverlapPolicy::paper;
+  }
   if (given("--speed")) heuristics.scale_source = ScaleSource::speed;
   if (given("--scale-source")) heuristics.scale_source = parse_scale_source(flags.scale_source);
   if (given("--ba")) request.odometry.bundle.mode = parse_bundle_mode(flags.bundle_mode);

@@ -21,7 +21,8 @@ BundleMode parse_bundle_mode(const std::string& name);
 std::string to_string(BundleMode mode);
 
 struct BundleOptions {
-  BundleMode mode = BundleMode::off;
+  // window where the build has Ceres (bundle_adjustment_available), else off.
+  BundleMode mode = bundle_adjustment_available() ? BundleMode::window : BundleMode::off;
   std::size_t window_frames = 5;  // at least 3: two pairs
   BundleAdjustmentOptions solver;
   TriangulationOptions triangulation;  // of the tracks, in every frame that sees them

@@ -83,8 +83,8 @@ struct NoOverlapOptions {
 };
 
 struct HeuristicOptions {
-  ScaleSource scale_source = ScaleSource::constant;
-  double constant_m = 10.0;  // ScaleSource::constant
+  ScaleSource scale_source = ScaleSource::automatic;  // the constant where no height is known
+  double constant_m = 10.0;                           // ScaleSource::constant
   // ScaleSource::speed: must be positive. automatic: the fallback where positive (0: no speed
   // is known).
   double speed_mps = 0.0;

@@ -4,3 +4,6 @@ add_dependencies(test_cli matchloc)
 if(MATCHLOC_WITH_TORCH)
   target_compile_definitions(test_cli PRIVATE MATCHLOC_WITH_TORCH)  # the learned matchers' errors
 endif()
+if(MATCHLOC_WITH_CERES)
+  target_compile_definitions(test_cli PRIVATE MATCHLOC_WITH_CERES)  # the default --ba window
+endif()

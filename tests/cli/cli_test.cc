@@ -197,7 +197,7 @@ TEST(Cli, ThePlotMarksThePairsThatTookAHeuristic) {
     return cv::imread((dir / name / "trajectory.png").string(), cv::IMREAD_COLOR);
   };
   const cv::Vec3b cross(20, 20, 170), dot(0, 140, 255);  // PlotOptions' colours for the marks
-  const cv::Mat measured = plot_of("measured", "");
+  const cv::Mat measured = plot_of("measured", "--scale-source const");
   ASSERT_FALSE(measured.empty());
   EXPECT_EQ(pixels_of(measured, cross), 0);
   EXPECT_EQ(pixels_of(measured, dot), 0);
@@ -240,7 +240,7 @@ TEST(Cli, CalibrateWritesAMountThatRunMeasuresLengthsWith) {
       << r.out;
 
   const CliResult run =
-      run_cli("run " + seq.string() + " --scale-source ground --matcher sift -q -o " +
+      run_cli("run " + seq.string() + " --scale-source ground --ba off --matcher sift -q -o " +
               (dir / "run").string());
   ASSERT_EQ(run.exit_code, 0) << run.err;
   // The true centres, in frame order (TUM: stamp, then the position).
@@ -271,6 +271,35 @@ TEST(Cli, CalibrateWritesAMountThatRunMeasuresLengthsWith) {
 
   fs::remove(seq / "groundtruth.txt");
   expect_bad_input(run_cli("calibrate " + seq.string()), "ground truth");
+}
+
+// The defaults measure the scale and adjust the window; --paper is the paper's stage 1, and
+// flags given with it override it.
+TEST(Cli, PaperIsThePapersStageOne) {
+  const fs::path dir = matchloc::testing::temp_dir("cli-paper");
+  const fs::path seq = dir / "seq";
+  ASSERT_EQ(run_cli("synth --seed 2 --frames 3 -q --out " + seq.string()).exit_code, 0);
+  const auto config_of = [&](const std::string& name, const std::string& flags) {
+    const CliResult r =
+        run_cli("run " + seq.string() + " -q " + flags + " -o " + (dir / name).string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(slurp(dir / name / "config.json"));
+  };
+  const nlohmann::json defaults = config_of("defaults", "");
+  EXPECT_EQ(defaults.at("heuristics").at("scale_source"), "auto");
+  EXPECT_EQ(defaults.at("heuristics").at("no_overlap").at("rule"), "evidence");
+#ifdef MATCHLOC_WITH_CERES
+  EXPECT_EQ(defaults.at("bundle").at("mode"), "window");
+#else
+  EXPECT_EQ(defaults.at("bundle").at("mode"), "off");
+#endif
+  const nlohmann::json paper = config_of("paper", "--paper");
+  EXPECT_EQ(paper.at("heuristics").at("scale_source"), "const");
+  EXPECT_EQ(paper.at("heuristics").at("no_overlap").at("rule"), "pi");
+  EXPECT_EQ(paper.at("bundle").at("mode"), "off");
+  const nlohmann::json ground = config_of("paper-ground", "--paper --scale-source ground");
+  EXPECT_EQ(ground.at("heuristics").at("scale_source"), "ground");
+  EXPECT_EQ(ground.at("heuristics").at("no_overlap").at("rule"), "pi");
 }
 
 TEST(Cli, CalibrateRejectsAZeroDown) {
@@ -368,6 +397,11 @@ bool loads_libtorch(const std::string& mapped) {
          mapped.find("libmatchloc_learned") != std::string::npos ||
          mapped.find("libgomp") != std::string::npos;
 }
+// The same but for libgomp, which Ceres loads too (the bundle adjustment's module).
+bool loads_libtorch_itself(const std::string& mapped) {
+  return mapped.find("libtorch") != std::string::npos ||
+         mapped.find("libmatchloc_learned") != std::string::npos;
+}
 
 // OpenCV's imgcodecs, with GDAL and 120 more libraries (cli/lazy_imgcodecs.cc).
 bool loads_imgcodecs(const std::string& mapped) {
@@ -389,10 +423,12 @@ TEST(Cli, ClassicalCommandsDoNotLoadLibTorch) {
                                         (dir / "gt.txt").string());
   EXPECT_FALSE(loads_libtorch(eval));
   EXPECT_FALSE(loads_imgcodecs(eval));
-  for (const std::string matcher : {"sift", "orb", "akaze", "dis"})
-    EXPECT_FALSE(loads_libtorch(mapped_files("run " + dir.string() + " --matcher " + matcher +
-                                             " -q -o " + (dir / "out").string())))
-        << matcher;
+  for (const std::string matcher : {"sift", "orb", "akaze", "dis"}) {
+    const std::string run =
+        "run " + dir.string() + " --matcher " + matcher + " -q -o " + (dir / "out").string();
+    EXPECT_FALSE(loads_libtorch_itself(mapped_files(run))) << matcher;
+    EXPECT_FALSE(loads_libtorch(mapped_files(run + " --ba off"))) << matcher;
+  }
 }
 
 #ifdef MATCHLOC_WITH_TORCH

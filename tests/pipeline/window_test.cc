@@ -73,6 +73,9 @@ TEST(Odometry, StagesAmendPairsInTheWindowAfterTheHeuristics) {
 
   OdometryOptions options;
   options.window_frames = 3;
+  // The test's stage alone amends, and no other stage widens the window.
+  options.bundle.mode = BundleMode::off;
+  options.heuristics.scale_source = ScaleSource::constant;
   const OdometryResult plain = run_odometry(sequence, *matcher, options);
   HalveOlderPair halve;
   const OdometryResult halved = run_odometry(sequence, *matcher, options, {&halve});

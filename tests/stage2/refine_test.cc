@@ -31,6 +31,13 @@ class FixedRefiner final : public PoseRefiner {
   std::vector<PairSample>* seen_;
 };
 
+// Stage 1 and the refiner alone: no bundle adjustment after them amends the refined poses.
+OdometryOptions stage1_only() {
+  OdometryOptions options;
+  options.bundle.mode = BundleMode::off;
+  return options;
+}
+
 TEST(RefinerStage, ReplacesEveryPairsPoseWithTheModelsOnTheTrainingInputs) {
   const io::Sequence& sequence = testing::inputs_sequence();
   const Pose answer{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.1, -0.2, -3.0)};
@@ -39,8 +46,8 @@ TEST(RefinerStage, ReplacesEveryPairsPoseWithTheModelsOnTheTrainingInputs) {
   inputs.size = {96, 64};
   const RefinerStage stage(std::make_unique<FixedRefiner>(answer, &seen), inputs, 0.0);
   const auto matcher = make_matcher("sift");
-  const OdometryResult refined = run_odometry(sequence, *matcher, {}, {&stage});
-  const OdometryResult plain = run_odometry(sequence, *matcher, {});
+  const OdometryResult refined = run_odometry(sequence, *matcher, stage1_only(), {&stage});
+  const OdometryResult plain = run_odometry(sequence, *matcher, stage1_only());
   // The model saw each pair once, made as for training (the same inputs, the same stage 1).
   const PairInputs training = build_pair_inputs(sequence, *matcher, {}, inputs);
   ASSERT_EQ(seen.size(), sequence.frames.size() - 1);
@@ -71,8 +78,8 @@ TEST(RefinerStage, MagnitudeUseKeepsWhatStageOneMeasured) {
   const RefinerStage stage(std::make_unique<FixedRefiner>(answer, &seen), inputs, 0.0,
                            RefinerUse::magnitude);
   const auto matcher = make_matcher("sift");
-  const OdometryResult refined = run_odometry(sequence, *matcher, {}, {&stage});
-  const OdometryResult plain = run_odometry(sequence, *matcher, {});
+  const OdometryResult refined = run_odometry(sequence, *matcher, stage1_only(), {&stage});
+  const OdometryResult plain = run_odometry(sequence, *matcher, stage1_only());
   int essential = 0;
   for (std::size_t i = 0; i < refined.pairs.size(); ++i) {
     const PairReport& r = refined.pairs[i];
