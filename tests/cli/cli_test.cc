@@ -469,8 +469,13 @@ TEST(Cli, TrainWritesAModelThatRunRefinesWith) {
   const CliResult refined = run_cli("run " + seq + " --refiner " + model + " -q -o " + out);
   ASSERT_EQ(refined.exit_code, 0) << refined.err;
   const nlohmann::json report = nlohmann::json::parse(slurp(fs::path(out) / "report.json"));
-  for (const auto& pair : report["sequences"][0]["pairs"])
-    EXPECT_EQ(pair["amended_by"], nlohmann::json({"refiner"}));
+  // The refiner, then the default window bundle adjustment where the build has Ceres.
+#ifdef MATCHLOC_WITH_CERES
+  const nlohmann::json stages = {"refiner", "ba"};
+#else
+  const nlohmann::json stages = {"refiner"};
+#endif
+  for (const auto& pair : report["sequences"][0]["pairs"]) EXPECT_EQ(pair["amended_by"], stages);
   const nlohmann::json config = nlohmann::json::parse(slurp(fs::path(out) / "config.json"));
   EXPECT_EQ(config["refiner"]["model"], model);
   EXPECT_EQ(config["refiner"]["use"], "magnitude");
