@@ -730,7 +730,9 @@ TEST(Cli, LiveStdinPrintsEachPoseAsItArrivesAndEndsLikeABatchRun) {
   const fs::path dir = matchloc::testing::temp_dir("cli-live-stdin");
   const fs::path seq = dir / "seq";
   ASSERT_EQ(run_cli("synth --frames 7 --seed 4 --out " + seq.string()).exit_code, 0);
-  const std::string flags = " --matcher orb --no-static-mask -o ";
+  // Without the window bundle adjustment: under the sanitizers, Ceres takes a frame past the
+  // next one's arrival, and what is tested here is the streaming.
+  const std::string flags = " --matcher orb --no-static-mask --ba off -o ";
   const CliResult batch = run_cli("run " + seq.string() + flags + (dir / "batch").string() + " -q");
   ASSERT_EQ(batch.exit_code, 0) << batch.err;
   const std::string cli = MATCHLOC_CLI;
@@ -769,7 +771,9 @@ TEST(Cli, LiveFollowTakesFramesAsTheyAppearInAFolder) {
   ASSERT_EQ(run_cli("synth --frames 5 --seed 6 --out " + seq.string()).exit_code, 0);
   fs::create_directories(watched);
   fs::copy_file(seq / "camera.json", watched / "camera.json");
-  const std::string flags = " --matcher orb --no-static-mask -o ";
+  // Without the window bundle adjustment: under the sanitizers, Ceres takes a frame past the
+  // next one's arrival, and what is tested here is the streaming.
+  const std::string flags = " --matcher orb --no-static-mask --ba off -o ";
   const std::string cli = MATCHLOC_CLI;
   const std::string script =
       "cd " + dir.string() + " && : > fed.txt && (" + cli +
