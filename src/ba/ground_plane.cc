@@ -103,7 +103,8 @@ Eigen::Vector3d level_with_travel(const std::vector<Eigen::Vector3d>& travel,
   // The median elevation, and only about the lateral axis. A pair that barely moved (rolling to
   // a stop) has a direction off by degrees, which moves a mean; and the plane that holds all
   // the directions is free to roll about them while the car drives nearly straight (2-9 degrees
-  // in a test, for one such direction). On KITTI 07 that plane gave R_t 0.32-0.33 m, this 0.36.
+  // in a test, for one such direction). On KITTI 07, over the window's directions, that plane gave
+  // R_t 0.32-0.33 m and this 0.34-0.36.
   const double e = median_of(elevations);
   if (std::abs(e) > degrees_to_radians(max_deviation_deg)) return d;
   // A tilt within twice the median's own standard error (1.4826 MAD / sqrt n) is noise: a

@@ -19,7 +19,7 @@ struct MountCalibrationOptions {
   OdometryOptions odometry;  // stage 1 (its scale is not used)
   // The planes are held at the road's normal: `down` (camera.json's mount, else +y; --down),
   // levelled with the sequence's directions of travel where ground.normal_from_travel (as the
-  // scale stage levels it over its window), and that normal is written with the height. It is
+  // scale stage levels it over the pairs so far), and that normal is written with the height. It is
   // not fitted freely per pair: such a normal tilts towards the far points, whose depths are the
   // least certain (1.4 degrees on a synthetic street, which put the height 30 % high).
   GroundPlaneOptions ground;
