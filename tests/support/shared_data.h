@@ -9,6 +9,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <system_error>
+#include <vector>
 
 namespace matchloc::testing {
 
@@ -28,6 +30,30 @@ inline bool shared_data_required() {
   return env != nullptr && std::string(env) == "1";
 }
 
+// The folders temp_dir made, removed when the test program ends with every test passed (a
+// training test's is 0.7 GB: a suite that kept them filled /tmp). A failed test's stay for a
+// look, and so does every one under MATCHLOC_KEEP_TEST_DIRS=1.
+class TempDirs {
+ public:
+  static TempDirs& instance() {
+    static TempDirs dirs;
+    return dirs;
+  }
+  void add(const std::filesystem::path& dir) { dirs_.push_back(dir); }
+  ~TempDirs() {
+    const char* keep = std::getenv("MATCHLOC_KEEP_TEST_DIRS");
+    if ((keep != nullptr && std::string(keep) == "1") || unit_test_->Failed()) return;
+    std::error_code ignored;  // a folder a test removed itself is fine
+    for (const std::filesystem::path& dir : dirs_) std::filesystem::remove_all(dir, ignored);
+  }
+
+ private:
+  // Taken first so that GoogleTest's instance outlives this one (statics end in reverse order).
+  TempDirs() : unit_test_(::testing::UnitTest::GetInstance()) {}
+  ::testing::UnitTest* unit_test_;
+  std::vector<std::filesystem::path> dirs_;
+};
+
 // A fresh, empty temporary folder for one test. ctest runs each test in its own process, several
 // at a time, so the process id keeps tests that share a name apart.
 inline std::filesystem::path temp_dir(const std::string& name) {
@@ -35,6 +61,7 @@ inline std::filesystem::path temp_dir(const std::string& name) {
                    ("matchloc-test-" + name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  TempDirs::instance().add(dir);
   return dir;
 }
 
