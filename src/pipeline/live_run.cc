@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 
 #include "core/error.h"
@@ -80,6 +82,24 @@ class Stamper {
   io::StampSource source_ = io::StampSource::listed;
 };
 
+// The first call of a matcher (its thread pool, buffers, lazily loaded weights) and of the image
+// decoders costs several times a later one's: paid here, while the first frame is awaited,
+// rather than in its latency (KITTI 07 with sift: 362 ms, against 80-110 ms for the others;
+// 55 ms once warmed). A 720p image, so that the buffers of frames up to that size exist; its own
+// generator, so that nothing a batch run draws changes.
+void warm_up(const Matcher& matcher) {
+  cv::Mat noise(720, 1280, CV_8U);
+  cv::RNG(1).fill(noise, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(noise, noise, cv::Size(5, 5), 1.5);  // texture that gives features
+  std::vector<uchar> encoded;
+  for (const char* format : {".png", ".jpg"}) {
+    cv::imencode(format, noise, encoded);
+    cv::imdecode(encoded, cv::IMREAD_GRAYSCALE);
+  }
+  const auto features = matcher.prepare(noise, cv::Mat());
+  matcher.match(*features, *features);
+}
+
 }  // namespace
 
 RunSummary run_live(const RunRequest& request, io::FrameFeed& feed,
@@ -90,6 +110,7 @@ RunSummary run_live(const RunRequest& request, io::FrameFeed& feed,
   live.odometry.mask.detect_static_regions = false;  // recorded so, for a batch rerun to agree
   create_out_dir(live.out_dir);  // before the first frame, so that a wrong path fails at once
   const std::unique_ptr<Matcher> matcher = make_matcher(live.matcher, live.matcher_options);
+  warm_up(*matcher);
 
   std::optional<io::FedFrame> fed = feed.next(stop);
   if (!fed) throw InputError(feed.source(), "no frame arrived");
