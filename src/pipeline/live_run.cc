@@ -1,10 +1,13 @@
 #include "pipeline/live_run.h"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <string>
+#include <system_error>
 
 #include "core/error.h"
 #include "io/image.h"
@@ -86,15 +89,22 @@ class Stamper {
 // decoders costs several times a later one's: paid here, while the first frame is awaited,
 // rather than in its latency (KITTI 07 with sift: 362 ms, against 80-110 ms for the others;
 // 55 ms once warmed). A 720p image, so that the buffers of frames up to that size exist; its own
-// generator, so that nothing a batch run draws changes.
+// generator, so that nothing a batch run draws changes; written and read through a file, as the
+// program opens OpenCV's codecs only for imread and imwrite (cli/lazy_imgcodecs.cc).
 void warm_up(const Matcher& matcher) {
   cv::Mat noise(720, 1280, CV_8U);
   cv::RNG(1).fill(noise, cv::RNG::UNIFORM, 0, 256);
   cv::GaussianBlur(noise, noise, cv::Size(5, 5), 1.5);  // texture that gives features
-  std::vector<uchar> encoded;
   for (const char* format : {".png", ".jpg"}) {
-    cv::imencode(format, noise, encoded);
-    cv::imdecode(encoded, cv::IMREAD_GRAYSCALE);
+    const fs::path file =
+        fs::temp_directory_path() / ("matchloc-warm-up-" + std::to_string(::getpid()) + format);
+    try {
+      io::write_image(file.string(), noise);
+      io::load_gray(file.string());
+    } catch (const InputError&) {  // no temporary folder to write in: the first frame pays
+    }
+    std::error_code ignored;
+    fs::remove(file, ignored);
   }
   const auto features = matcher.prepare(noise, cv::Mat());
   matcher.match(*features, *features);
