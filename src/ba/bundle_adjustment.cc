@@ -104,7 +104,13 @@ BundleAdjustmentSummary adjust_with_ceres(BundleProblem& problem,
   ceres_problem.SetParameterBlockConstant(poses[0].t);
 
   ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::DENSE_SCHUR;
+  // A window's reduced camera system is small and dense; a whole sequence's (--ba full) is
+  // banded, as only nearby frames share points.
+  constexpr std::size_t kSparseFrom = 64;
+  solver_options.linear_solver_type =
+      frames >= kSparseFrom && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)
+          ? ceres::SPARSE_SCHUR
+          : ceres::DENSE_SCHUR;
   solver_options.max_num_iterations = options.max_iterations;
   solver_options.num_threads = options.threads;
   solver_options.logging_type = ceres::SILENT;

@@ -70,9 +70,10 @@ void add_run_flags(CLI::App& command, RunRequest& request, RunFlags& flags) {
       ->check(CLI::PositiveNumber);
   command
       .add_option("--ba", flags.bundle_mode,
-                  "Bundle adjustment: off (the two-view poses) or window (the last --ba-window "
-                  "frames adjusted as each arrives, the pairs' lengths as priors)")
-      ->check(CLI::IsMember({"off", "window"}))
+                  "Bundle adjustment: off (the two-view poses), window (the last --ba-window "
+                  "frames adjusted as each arrives, the pairs' lengths as priors) or full (the "
+                  "window's, then the whole sequence at once at its end)")
+      ->check(CLI::IsMember({"off", "window", "full"}))
       ->capture_default_str();
   command.add_flag("--paper", flags.paper,
                    "The paper's stage 1: --scale-source const --ba off --no-overlap-rule pi (flags "

@@ -2,11 +2,13 @@
 // tracks through the window's inlier matches, the frames' poses and the points adjusted
 // together, and the relative poses it gives replacing the pairs' two-view ones. Each pair's
 // length as the scale stage left it is a prior (the ground plane's metres carry into the
-// adjustment); a pose that no match supports is held by a prior on it.
+// adjustment); a pose that no match supports is held by a prior on it. The same adjustment over
+// every pair of a sequence at its end is --ba full (adjust_pairs).
 #pragma once
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "ba/bundle_adjustment.h"
 #include "ba/tracks.h"
@@ -14,9 +16,11 @@
 
 namespace matchloc {
 
-// off: the two-view poses; window: the last window_frames frames adjusted as each frame arrives.
-enum class BundleMode { off, window };
-// "off", "window"; throws InputError listing them for any other name.
+// off: the two-view poses; window: the last window_frames frames adjusted as each frame arrives;
+// full: the window's adjustments, then the whole sequence adjusted at once when it ends (offline:
+// the poses streamed before the end change).
+enum class BundleMode { off, window, full };
+// "off", "window", "full"; throws InputError listing them for any other name.
 BundleMode parse_bundle_mode(const std::string& name);
 std::string to_string(BundleMode mode);
 
@@ -24,7 +28,11 @@ struct BundleOptions {
   // window where the build has Ceres (bundle_adjustment_available), else off.
   BundleMode mode = bundle_adjustment_available() ? BundleMode::window : BundleMode::off;
   std::size_t window_frames = 5;  // at least 3: two pairs
+  // solver.max_points is a window's; the whole sequence's takes as many a pair.
   BundleAdjustmentOptions solver;
+  // The whole sequence's solve (full), which starts further from its minimum than a window's
+  // (KITTI 07: 15 iterations at 1 Hz, 27 at 10 Hz).
+  int sequence_max_iterations = 50;
   TriangulationOptions triangulation;  // of the tracks, in every frame that sees them
   // The priors on the poses no match supports: the no-overlap and degenerate heuristics'
   // rotation (radians) and translation (relative to its length), a stationary pair's
@@ -35,6 +43,15 @@ struct BundleOptions {
   // build without Ceres.
   void validate() const;
 };
+
+// Adjusts `pairs` (consecutive, oldest first, each with the matches its inliers index into)
+// together, from the first pair's first frame: their relative poses are replaced where the solve
+// is usable, and each adjusted pair is marked amended by "ba". At most max_points tracks and
+// max_iterations (the solver's own are a window's).
+BundleAdjustmentSummary adjust_pairs(const std::vector<PairReport*>& pairs,
+                                     const std::vector<const std::vector<Match>*>& matches,
+                                     const Camera& camera, const BundleOptions& options,
+                                     std::size_t max_points, int max_iterations);
 
 class BundleStage final : public PairStage {
  public:

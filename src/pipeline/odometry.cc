@@ -142,7 +142,7 @@ std::size_t window_capacity(const OdometryOptions& options, bool solved_window,
                             const HeuristicStage& heuristics) {
   std::size_t frames = std::max(options.window_frames, heuristics.window_frames());
   if (solved_window) frames = std::max(frames, options.scale.window_frames);
-  if (options.bundle.mode == BundleMode::window)
+  if (options.bundle.mode != BundleMode::off)
     frames = std::max(frames, options.bundle.window_frames);
   return frames;
 }
@@ -220,6 +220,7 @@ Pose OdometryStream::add(cv::Mat gray, double timestamp, std::size_t index, doub
   report.two_view = estimate_two_view(pair.matches, camera_, options_.two_view);
   report.timings.estimate_ms = ms_since(start);
 
+  if (options_.bundle.mode == BundleMode::full) sequence_matches_.push_back(pair.matches);
   std::optional<PairReport> done =
       window_.push({index, timestamp, std::move(gray), std::move(features)}, std::move(pair));
   if (done) result_.pairs.push_back(std::move(*done));
@@ -257,6 +258,20 @@ OdometryResult OdometryStream::finish() {
   for (PairReport& report : window_.drain()) result_.pairs.push_back(std::move(report));
   if (solved_window_ && options_.scale.whole_sequence && stages_.empty())
     solve_sequence_scales(result_.pairs, options_.scale);
+  if (options_.bundle.mode == BundleMode::full && result_.pairs.size() >= 2) {
+    std::vector<PairReport*> reports;
+    std::vector<const std::vector<Match>*> matches;
+    for (std::size_t k = 0; k < result_.pairs.size(); ++k) {
+      reports.push_back(&result_.pairs[k]);
+      matches.push_back(&sequence_matches_[k]);
+    }
+    const BundleOptions& ba = options_.bundle;
+    result_.sequence_bundle =
+        adjust_pairs(reports, matches, camera_, ba,
+                     ba.solver.max_points * result_.pairs.size() / (ba.window_frames - 1),
+                     ba.sequence_max_iterations);
+    sequence_matches_.clear();
+  }
   if (result_.pairs.empty()) throw InputError(source_, "fewer than two frames could be decoded");
   result_.trajectory.poses = compose_relative(relative_poses());
   result_.trajectory.stamps = stamps_;

@@ -61,6 +61,7 @@ struct OdometryResult {
   std::vector<PairReport> pairs;
   std::vector<std::string> warnings;  // skipped frames and the like, one line each
   double static_fraction = 0;         // share of the image masked as static
+  std::optional<BundleAdjustmentSummary> sequence_bundle;  // --ba full's, at the end
 };
 
 // Stage 1 frame by frame, for frames that arrive one at a time (the Python module's
@@ -94,7 +95,8 @@ class OdometryStream {
   std::vector<Pose> poses() const;
   // Ends the stream: the pairs still in the window leave it and, with the automatic scale and
   // no `stages`, the lengths are solved once more over all of them (ScaleOptions::
-  // whole_sequence). The trajectory has stamps, no names. InputError with fewer than two
+  // whole_sequence); with --ba full the whole sequence is then adjusted at once. The trajectory
+  // has stamps, no names. InputError with fewer than two
   // frames. The stream takes no frames after this.
   OdometryResult finish();
 
@@ -115,6 +117,8 @@ class OdometryStream {
   std::optional<BundleStage> bundle_;
   bool solved_window_ = false;  // the automatic scale, solved over its window
   FrameWindow window_;
+  // --ba full: every pair's matches, for the adjustment of the whole sequence at its end.
+  std::vector<std::vector<Match>> sequence_matches_;
   std::vector<double> stamps_;
   bool finished_ = false;
 };

@@ -162,6 +162,7 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
         {"window_frames", o.bundle.window_frames},
         {"loss_px", o.bundle.solver.loss_px},
         {"max_iterations", o.bundle.solver.max_iterations},
+        {"sequence_max_iterations", o.bundle.sequence_max_iterations},
         {"max_points", o.bundle.solver.max_points},
         {"length_sigma", o.bundle.solver.length_sigma},
         {"min_length_sigma_m", o.bundle.solver.min_length_sigma_m},
@@ -332,6 +333,7 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
   bundle.read("window_frames", ba.window_frames);
   bundle.read("loss_px", ba.solver.loss_px);
   bundle.read("max_iterations", ba.solver.max_iterations);
+  bundle.read("sequence_max_iterations", ba.sequence_max_iterations);
   bundle.read("max_points", ba.solver.max_points);
   bundle.read("length_sigma", ba.solver.length_sigma);
   bundle.read("min_length_sigma_m", ba.solver.min_length_sigma_m);

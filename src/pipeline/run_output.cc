@@ -65,6 +65,17 @@ std::string matches_image(const std::string& folder, const io::Sequence& sequenc
 }
 
 // `matches_folder`: where the pictures of the matches lie, relative to OUT (empty: none saved).
+json bundle_json(const std::optional<BundleAdjustmentSummary>& summary) {
+  if (!summary) return nullptr;
+  const BundleAdjustmentSummary& b = *summary;
+  return {{"points", b.points},
+          {"observations", b.observations},
+          {"initial_rms_px", b.initial_rms_px},
+          {"final_rms_px", b.final_rms_px},
+          {"iterations", b.iterations},
+          {"usable", b.usable}};
+}
+
 json pair_json(const io::Sequence& sequence, const PairReport& pair,
                const std::string& matches_folder) {
   const TwoViewResult& measured = pair.two_view;
@@ -94,16 +105,7 @@ json pair_json(const io::Sequence& sequence, const PairReport& pair,
                         {"points", c.points},
                         {"standard_error", c.standard_error}};
   }
-  json bundle = nullptr;
-  if (pair.bundle) {
-    const BundleAdjustmentSummary& b = *pair.bundle;
-    bundle = {{"points", b.points},
-              {"observations", b.observations},
-              {"initial_rms_px", b.initial_rms_px},
-              {"final_rms_px", b.final_rms_px},
-              {"iterations", b.iterations},
-              {"usable", b.usable}};
-  }
+  const json bundle = bundle_json(pair.bundle);
   const Pose& pose = pair.pose.pose;
   return {{"from", sequence.frames[pair.from].name},
           {"to", sequence.frames[pair.to].name},
@@ -156,6 +158,7 @@ json sequence_json(const io::Sequence& sequence, const OdometryResult& result,
           {"frames", sequence.frames.size()},
           {"frames_used", result.frame_index.size()},
           {"static_fraction", result.static_fraction},
+          {"sequence_bundle_adjustment", bundle_json(result.sequence_bundle)},  // --ba full
           {"paths", paths},
           {"no_overlap_rules", rules},
           {"median_ms",

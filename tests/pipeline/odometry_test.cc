@@ -193,6 +193,37 @@ TEST(Odometry, Kitti07WindowBundleAdjustment) {
   EXPECT_LT(errors.translation_m, 1.0);  // 0.83 m measured, as without it
 }
 
+// --ba full over the same phase: the window's adjustments, then every pair adjusted at once at
+// the end, from the first frame, with a lower reprojection error over the sequence's points.
+TEST(Odometry, Kitti07FullBundleAdjustment) {
+  MATCHLOC_REQUIRE_SHARED("data/kitti/sequences/07/image_0/000000.png");
+  if (!bundle_adjustment_available()) GTEST_SKIP() << "built without Ceres";
+  const io::Sequence sequence = kitti07_at_1hz(0);
+  OdometryOptions options = metric_scale_options();
+  options.bundle.mode = BundleMode::window;
+  const OdometryResult window = run_odometry(sequence, *make_matcher("sift"), options);
+  EXPECT_FALSE(window.sequence_bundle);
+  options.bundle.mode = BundleMode::full;
+  const OdometryResult full = run_odometry(sequence, *make_matcher("sift"), options);
+  ASSERT_TRUE(full.sequence_bundle);
+  const BundleAdjustmentSummary& summary = *full.sequence_bundle;
+  EXPECT_TRUE(summary.usable);
+  EXPECT_GT(summary.points, 1500u);                                // 1957 of 15 pairs
+  EXPECT_LT(summary.final_rms_px, 0.95 * summary.initial_rms_px);  // 0.308 -> 0.275 px
+  ASSERT_EQ(full.pairs.size(), window.pairs.size());
+  double moved = 0;
+  for (std::size_t k = 0; k < full.pairs.size(); ++k) {
+    const std::vector<std::string>& by = full.pairs[k].amended_by;
+    EXPECT_NE(std::find(by.begin(), by.end(), "ba"), by.end()) << "pair " << k;
+    moved = std::max(moved, (full.pairs[k].pose.pose.t - window.pairs[k].pose.pose.t).norm());
+  }
+  EXPECT_GT(moved, 1e-3);  // the end's adjustment changed the window's poses
+  const eval::ChallengeErrors errors =
+      eval::challenge_errors(truth_at_used_frames(sequence, full), full.trajectory.poses);
+  EXPECT_LT(errors.rotation_rad, 0.0025);
+  EXPECT_LT(errors.translation_m, 1.0);
+}
+
 TEST(Odometry, BundleAdjustmentWithoutCeresIsRefusedWithAReason) {
   BundleOptions options;
   options.mode = BundleMode::window;
