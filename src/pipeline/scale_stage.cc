@@ -25,8 +25,8 @@ bool confident_ground(const PairReport& r) { return r.ground && r.ground->confid
 
 // What is known about each pair's length: its ground plane where confident, and its ratio to
 // the previous pair: measured by shared points (confident: precise; from a few points: weak),
-// else a constant speed assumed (the ratio of the intervals, weaker still). Stationary pairs
-// and pairs not adjacent to the previous one break the chain.
+// else a constant speed assumed (the ratio of the intervals, weaker still; not into or out of
+// a gap). Stationary pairs and pairs not adjacent to the previous one break the chain.
 std::vector<ChainPair> chain_of(const std::vector<const PairReport*>& pairs,
                                 const ScaleOptions& o) {
   std::vector<ChainPair> chain(pairs.size());
@@ -52,7 +52,9 @@ std::vector<ChainPair> chain_of(const std::vector<const PairReport*>& pairs,
     } else if (plausible && r.carried->points >= 2) {
       chain[k].ratio = ChainMeasurement{r.carried->ratio,
                                         std::max(r.carried->standard_error, o.weak_ratio_sigma)};
-    } else if (timed) {
+    } else if (timed && !r.gap && !before.gap) {
+      // Not across a gap: a vehicle's speed over tens of seconds unseen is anyone's guess (it
+      // may have stopped; the constant speed carried a synthetic 54 m gap to 1182 m).
       chain[k].ratio = ChainMeasurement{r.dt / before.dt, o.assumed_sigma};
     }
   }

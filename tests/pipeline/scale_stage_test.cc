@@ -82,5 +82,25 @@ TEST(SequenceScales, RunsNoGroundReachesTakeTheSequencesMedianSpeed) {
   EXPECT_EQ(pairs[0].pose.scale_origin, ScaleOrigin::ground);
 }
 
+// No constant speed is assumed into or out of a gap: a vehicle unseen for 50 s may have stopped.
+// Pairs 0-2 see the road at 4 m a second; pair 3 spans a 50 s gap and measured nothing; pairs
+// 4-6 see no ground. The gap keeps its fallback instead of 4 m/s x 50 s = 200 m, and the pairs
+// after it take the sequence's median speed.
+TEST(SequenceScales, NoSpeedIsAssumedAcrossAGap) {
+  std::vector<PairReport> pairs;
+  for (std::size_t k = 0; k < 7; ++k) pairs.push_back(measured_pair(k));
+  for (std::size_t k = 0; k < 3; ++k) see_ground(pairs[k], 4.0);
+  pairs[3].dt = 50.0;
+  pairs[3].gap = true;
+  pairs[3].pose.path = PosePath::degenerate;
+  solve_sequence_scales(pairs, ScaleOptions{});
+  EXPECT_EQ(pairs[3].pose.scale_origin, ScaleOrigin::constant);
+  EXPECT_DOUBLE_EQ(pairs[3].pose.pose.t.norm(), 10.0);
+  for (std::size_t k = 4; k < 7; ++k) {
+    EXPECT_NEAR(pairs[k].pose.pose.t.norm(), 4.0, 0.5) << "pair " << k;
+    EXPECT_EQ(pairs[k].pose.scale_origin, ScaleOrigin::sequence_speed) << "pair " << k;
+  }
+}
+
 }  // namespace
 }  // namespace matchloc
