@@ -151,8 +151,10 @@ Camera camera_of(const py::object& camera) {
 
 OdometryOptions odometry_options(double scale, std::optional<double> speed,
                                  std::optional<double> camera_height,
-                                 const std::optional<std::string>& scale_source) {
+                                 const std::optional<std::string>& scale_source,
+                                 const std::optional<std::string>& ba) {
   OdometryOptions options;
+  if (ba) options.bundle.mode = parse_bundle_mode(*ba);
   HeuristicOptions& h = options.heuristics;
   h.constant_m = scale;
   if (speed) h.speed_mps = *speed;
@@ -180,10 +182,11 @@ class Odometry {
  public:
   Odometry(const py::object& camera, const std::string& matcher, double scale,
            std::optional<double> speed, std::optional<double> camera_height,
-           std::optional<std::string> scale_source, int max_features, const std::string& device)
+           std::optional<std::string> scale_source, std::optional<std::string> ba, int max_features,
+           const std::string& device)
       : camera_(camera_of(camera)),
         matcher_(make_matcher(matcher, matcher_options(max_features, device))),
-        options_(odometry_options(scale, speed, camera_height, scale_source)) {
+        options_(odometry_options(scale, speed, camera_height, scale_source, ba)) {
     // No static-region mask: it needs frames from the whole sequence.
     options_.mask.detect_static_regions = false;
     stream_.emplace(camera_, *matcher_, options_, std::vector<const PairStage*>{}, cv::Mat{},
@@ -235,8 +238,8 @@ class Odometry {
 py::dict run(const py::object& input, const py::object& out, const std::string& matcher,
              const std::string& format, std::optional<std::string> frames, int every, int phase,
              double scale, std::optional<double> speed, std::optional<double> camera_height,
-             std::optional<std::string> scale_source, bool static_mask, int max_features,
-             const std::string& device, bool quiet) {
+             std::optional<std::string> scale_source, std::optional<std::string> ba,
+             bool static_mask, int max_features, const std::string& device, bool quiet) {
   RunRequest request;
   request.input = path_of(input);
   request.out_dir = path_of(out);
@@ -246,7 +249,7 @@ py::dict run(const py::object& input, const py::object& out, const std::string& 
   request.read.phase = phase;
   request.matcher = matcher;
   request.matcher_options = matcher_options(max_features, device);
-  request.odometry = odometry_options(scale, speed, camera_height, scale_source);
+  request.odometry = odometry_options(scale, speed, camera_height, scale_source, ba);
   request.odometry.mask.detect_static_regions = static_mask;
   request.quiet = quiet;
   RunSummary summary;
@@ -357,16 +360,19 @@ PYBIND11_MODULE(matchloc, m) {
                        "Stage 1 frame by frame: add() each frame as it arrives, finish() at the "
                        "end. No static-region mask (it needs the whole sequence: use run()).")
       .def(py::init<const py::object&, const std::string&, double, std::optional<double>,
-                    std::optional<double>, std::optional<std::string>, int, const std::string&>(),
+                    std::optional<double>, std::optional<std::string>, std::optional<std::string>,
+                    int, const std::string&>(),
            "camera"_a, "matcher"_a = "sift", "scale"_a = 10.0, "speed"_a = py::none(),
-           "camera_height"_a = py::none(), "scale_source"_a = py::none(), "max_features"_a = 0,
-           "device"_a = "cpu",
+           "camera_height"_a = py::none(), "scale_source"_a = py::none(), "ba"_a = py::none(),
+           "max_features"_a = 0, "device"_a = "cpu",
            "camera: a camera.json path or a dict of its keys (fx, fy, cx, cy[, width, height, k1, "
            "k2, "
            "p1, p2, k3, mount]). "
            "The translation per pair: scale metres (const), speed * dt (speed, m/s), or the "
            "ground under a camera camera_height metres high (auto); scale_source ('const', "
-           "'speed', 'ground', 'auto') overrides the choice these imply.")
+           "'speed', 'ground', 'auto') overrides the choice these imply. ba: the bundle "
+           "adjustment, 'off', 'window' (the default where the build has Ceres) or 'full' (the "
+           "whole sequence again at finish()).")
       .def("add", &Odometry::add, "image"_a, "timestamp"_a,
            "Adds the next frame (timestamp in seconds); returns its 4x4 world_from_camera pose as "
            "known now (the scale of the last few frames may still change).")
@@ -379,9 +385,11 @@ PYBIND11_MODULE(matchloc, m) {
   m.def("run", &run, "input"_a, "out"_a, "matcher"_a = "sift", "format"_a = "auto",
         "frames"_a = py::none(), "every"_a = 1, "phase"_a = 0, "scale"_a = 10.0,
         "speed"_a = py::none(), "camera_height"_a = py::none(), "scale_source"_a = py::none(),
-        "static_mask"_a = true, "max_features"_a = 0, "device"_a = "cpu", "quiet"_a = true,
+        "ba"_a = py::none(), "static_mask"_a = true, "max_features"_a = 0, "device"_a = "cpu",
+        "quiet"_a = true,
         "What `matchloc run INPUT -o OUT` does: reads the input (folder, KITTI, TUM, challenge "
-        "CSV, images, video), runs stage 1 and writes OUT. Returns a dict: trajectories (each: "
+        "CSV, images, video), runs stage 1 and writes OUT (scale, speed, camera_height, "
+        "scale_source and ba as for Odometry). Returns a dict: trajectories (each: "
         "id, stamps, poses (N, 4, 4), names), metrics (as metrics.json, None without ground "
         "truth), written (paths), warnings.");
   m.def("evaluate", &evaluate, "ground_truth"_a, "estimate"_a,

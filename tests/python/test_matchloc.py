@@ -1,4 +1,5 @@
 """The matchloc Python module: streaming equals batch, evaluation, matching, and bad input."""
+import json
 import os
 import subprocess
 import tempfile
@@ -59,6 +60,16 @@ class StreamTest(unittest.TestCase):
             self.assertEqual(len(streamed["pairs"]), 7)
             with self.assertRaises(ValueError):
                 odometry.add(np.zeros((10, 10), np.uint8), 99.0)  # finished
+
+    def test_the_bundle_adjustment_is_chosen_by_name(self):
+        with tempfile.TemporaryDirectory() as root:
+            sequence = synthetic_sequence(root, 4)
+            out = os.path.join(root, "out")
+            matchloc.run(sequence, out, static_mask=False, ba="off")
+            with open(os.path.join(out, "config.json")) as f:
+                self.assertEqual(json.load(f)["bundle"]["mode"], "off")
+        with self.assertRaisesRegex(ValueError, "known: off, window, full"):
+            matchloc.Odometry({"fx": 500, "fy": 500, "cx": 160, "cy": 120}, ba="all")
 
     def test_kitti_from_rgb_arrays(self):
         require_shared(self, os.path.join(KITTI, "image_0/000000.png"))
