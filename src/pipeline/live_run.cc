@@ -88,11 +88,12 @@ class Stamper {
 // The first call of a matcher (its thread pool, buffers, lazily loaded weights) and of the image
 // decoders costs several times a later one's: paid here, while the first frame is awaited,
 // rather than in its latency (KITTI 07 with sift: 362 ms, against 80-110 ms for the others;
-// 55 ms once warmed). A 720p image, so that the buffers of frames up to that size exist; its own
-// generator, so that nothing a batch run draws changes; written and read through a file, as the
-// program opens OpenCV's codecs only for imread and imwrite (cli/lazy_imgcodecs.cc).
+// about 117 ms once warmed, 55 ms after a 720p warm-up, which though costs a sanitized build
+// half a second before a queued first frame). Its own generator, so that nothing a batch run
+// draws changes; written and read through a file, as the program opens OpenCV's codecs only for
+// imread and imwrite (cli/lazy_imgcodecs.cc).
 void warm_up(const Matcher& matcher) {
-  cv::Mat noise(720, 1280, CV_8U);
+  cv::Mat noise(480, 640, CV_8U);
   cv::RNG(1).fill(noise, cv::RNG::UNIFORM, 0, 256);
   cv::GaussianBlur(noise, noise, cv::Size(5, 5), 1.5);  // texture that gives features
   for (const char* format : {".png", ".jpg"}) {

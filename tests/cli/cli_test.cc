@@ -74,20 +74,21 @@ void expect_bad_input(const CliResult& r, const std::string& needle) {
 TEST(Cli, ConfigRepeatsARunAndFramesSelectARange) {
   const fs::path dir = make_folder("cli-config", 6);
   const std::string first = (dir / "first").string(), second = (dir / "second").string();
-  ASSERT_EQ(
-      run_cli("run " + dir.string() + " --frames 1:5 --scale 2.5 --no-static-mask -q -o " + first)
-          .exit_code,
-      0);
+  const CliResult run =
+      run_cli("run " + dir.string() + " --frames 1:5 --scale 2.5 --no-static-mask -q -o " + first);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json config = nlohmann::json::parse(slurp(fs::path(first) / "config.json"));
   EXPECT_EQ(config["read"]["frames"], "1:5");
   EXPECT_EQ(config["heuristics"]["constant_m"], 2.5);
   const nlohmann::json report = nlohmann::json::parse(slurp(fs::path(first) / "report.json"));
   EXPECT_EQ(report["sequences"][0]["pairs"].size(), 3u);  // frames 1, 2, 3, 4
   // The config alone repeats it; a flag given with it overrides the file.
-  ASSERT_EQ(run_cli("run --config " + first + "/config.json -q -o " + second).exit_code, 0);
+  const CliResult repeated = run_cli("run --config " + first + "/config.json -q -o " + second);
+  ASSERT_EQ(repeated.exit_code, 0) << repeated.err;
   EXPECT_EQ(slurp(fs::path(first) / "trajectory.txt"), slurp(fs::path(second) / "trajectory.txt"));
-  ASSERT_EQ(run_cli("run --config " + first + "/config.json --scale 5 -q -o " + second).exit_code,
-            0);
+  const CliResult overridden =
+      run_cli("run --config " + first + "/config.json --scale 5 -q -o " + second);
+  ASSERT_EQ(overridden.exit_code, 0) << overridden.err;
   const nlohmann::json changed = nlohmann::json::parse(slurp(fs::path(second) / "config.json"));
   EXPECT_EQ(changed["heuristics"]["constant_m"], 5.0);
   EXPECT_EQ(changed["read"]["frames"], "1:5");
