@@ -75,6 +75,36 @@ TEST(PairCache, ChangedOptionBuildsUnderAnotherKey) {
   EXPECT_FALSE(load_or_build(sequence, *matcher, {}, {}, cache.string()).built);
 }
 
+// Every option that moves a stage-1 pose is in the key: the scale (and the mount it reads, from
+// the flags or camera.json) and the window's bundle adjustment, which amends the pairs after it.
+TEST(PairCache, ScaleMountAndBundleAdjustmentAreInTheKey) {
+  io::Sequence sequence = testing::inputs_sequence();
+  const auto matcher = make_matcher("sift");
+  const auto key = [&](const io::Sequence& s, const OdometryOptions& o) {
+    return cache_key(cache_key_json(s, *matcher, o, {}, nlohmann::json::object()));
+  };
+  const OdometryOptions plain;
+  const std::string first = key(sequence, plain);
+  EXPECT_EQ(key(sequence, plain), first);
+  OdometryOptions changed = plain;
+  changed.heuristics.scale_source = ScaleSource::ground;
+  EXPECT_NE(key(sequence, changed), first);
+  changed = plain;
+  changed.scale.ground_sigma *= 2;
+  EXPECT_NE(key(sequence, changed), first);
+  changed = plain;
+  changed.bundle.window_frames = plain.bundle.window_frames + 1;
+  EXPECT_NE(key(sequence, changed), first);
+  changed = plain;
+  changed.mount = CameraMount{1.65, Eigen::Vector3d::UnitY()};
+  EXPECT_NE(key(sequence, changed), first);
+  sequence.camera.mount = CameraMount{1.5, Eigen::Vector3d::UnitY()};
+  const std::string mounted = key(sequence, plain);
+  EXPECT_NE(mounted, first);
+  sequence.camera.mount->height_m = 1.6;
+  EXPECT_NE(key(sequence, plain), mounted);
+}
+
 TEST(PairCache, TruncatedFileIsRebuiltWithAWarning) {
   const io::Sequence& sequence = testing::inputs_sequence();
   const auto cache = testing::temp_dir("pair-cache-truncated");

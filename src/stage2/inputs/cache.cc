@@ -207,13 +207,23 @@ nlohmann::json cache_key_json(const io::Sequence& sequence, const Matcher& match
   nlohmann::json frames = nlohmann::json::array();
   for (const io::Frame& f : sequence.frames) frames.push_back({f.name, f.timestamp});
   nlohmann::json stage1 = nlohmann::json::object();
-  for (const char* key : {"two_view", "heuristics", "mask", "gap_threshold_s", "window_frames"})
+  // Everything that moves a stage-1 pose: the window's bundle adjustment and the scale carried
+  // through it change the later pairs' poses too.
+  for (const char* key : {"two_view", "heuristics", "scale", "bundle", "mount", "mask",
+                          "gap_threshold_s", "window_frames"})
     if (config.contains(key)) stage1[key] = config[key];
   return {{"version", kFormatVersion},
           {"sequence",
            {{"source", sequence.source},
             {"id", sequence.id},
             {"camera", camera_json(sequence.camera)},
+            {"mount", sequence.camera.mount
+                          ? nlohmann::json{{"height_m", sequence.camera.mount->height_m},
+                                           {"down",
+                                            {sequence.camera.mount->down.x(),
+                                             sequence.camera.mount->down.y(),
+                                             sequence.camera.mount->down.z()}}}
+                          : nlohmann::json(nullptr)},
             {"frames", frames},
             {"ground_truth", sequence.ground_truth.has_value()}}},
           {"matcher",
