@@ -75,6 +75,8 @@ void GroundPlaneOptions::validate() const {
   if (!(inlier_tolerance > 0 && inlier_tolerance < 1))
     throw InputError("ground.inlier_tolerance", "must be in (0, 1)");
   if (min_inliers < 3) throw InputError("ground.min_inliers", "must be at least 3");
+  if (weak_min_inliers < 3 || weak_min_inliers > min_inliers)
+    throw InputError("ground.weak_min_inliers", "must be at least 3 and at most min_inliers");
   if (!(max_below_fraction >= 0))
     throw InputError("ground.max_below_fraction", "must not be negative");
   if (!(max_standard_error > 0)) throw InputError("ground.max_standard_error", "must be positive");
@@ -186,9 +188,10 @@ std::optional<GroundPlaneFit> fit_ground_plane(const std::vector<Match>& matches
   fit.inliers = static_cast<int>(best.size());
   fit.standard_error = plane.distance > 0 ? sigma / std::sqrt(n) / plane.distance : 1;
   fit.scale = plane.distance > 0 ? mount.height_m / plane.distance : 0;
-  fit.confident = plane.distance > 0 && plane.normal.dot(down) >= cos_max &&
-                  fit.inliers >= options.min_inliers &&
+  const bool plausible = plane.distance > 0 && plane.normal.dot(down) >= cos_max;
+  fit.confident = plausible && fit.inliers >= options.min_inliers &&
                   fit.standard_error <= options.max_standard_error;
+  fit.weak = plausible && !fit.confident && fit.inliers >= options.weak_min_inliers;
   return fit;
 }
 

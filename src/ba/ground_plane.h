@@ -35,7 +35,10 @@ struct GroundPlaneOptions {
   // A plane with more candidates below it than this share of its inliers is not the road.
   double max_below_fraction = 0.2;
   double max_standard_error = 0.03;  // of d, relative: larger and the fit is not confident
-  int iterations = 300;              // RANSAC over one- or three-point planes, fixed seed
+  // A plane that passes every check of the road but the two above, with at least this many
+  // inliers, is a weak one: a length to fall back on where no confident plane reaches.
+  int weak_min_inliers = 4;
+  int iterations = 300;  // RANSAC over one- or three-point planes, fixed seed
   TriangulationOptions triangulation{2.0, 1.0};
   void validate() const;
 };
@@ -48,6 +51,7 @@ struct GroundPlaneFit {
   int inliers = 0;                                    // on the plane
   double standard_error = 0;                          // of the distance, relative to it
   bool confident = false;  // enough inliers and standard_error within the bound
+  bool weak = false;       // not confident, but weak_min_inliers on a plausible road
 };
 
 // The direction of travel of a measured pair: camera b's centre in camera a, unit (zero when

@@ -142,6 +142,7 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
           {"min_inliers", sc.ground.min_inliers},
           {"max_below_fraction", sc.ground.max_below_fraction},
           {"max_standard_error", sc.ground.max_standard_error},
+          {"weak_min_inliers", sc.ground.weak_min_inliers},
           {"iterations", sc.ground.iterations},
           {"triangulation", triangulation_json(sc.ground.triangulation)}}},
         {"carried",
@@ -152,6 +153,7 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
         {"ground_sigma", sc.ground_sigma},
         {"carried_sigma", sc.carried_sigma},
         {"weak_ratio_sigma", sc.weak_ratio_sigma},
+        {"weak_ground_sigma", sc.weak_ground_sigma},
         {"assumed_sigma", sc.assumed_sigma},
         {"whole_sequence", sc.whole_sequence},
         {"prior_sigma", sc.prior_sigma},
@@ -305,6 +307,7 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
   ground.read("min_inliers", sc.ground.min_inliers);
   ground.read("max_below_fraction", sc.ground.max_below_fraction);
   ground.read("max_standard_error", sc.ground.max_standard_error);
+  ground.read("weak_min_inliers", sc.ground.weak_min_inliers);
   ground.read("iterations", sc.ground.iterations);
   read_triangulation(ground.child("triangulation"), sc.ground.triangulation);
   ground.finish();
@@ -320,6 +323,7 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
   scale.read("ground_sigma", sc.ground_sigma);
   scale.read("carried_sigma", sc.carried_sigma);
   scale.read("weak_ratio_sigma", sc.weak_ratio_sigma);
+  scale.read("weak_ground_sigma", sc.weak_ground_sigma);
   scale.read("assumed_sigma", sc.assumed_sigma);
   scale.read("whole_sequence", sc.whole_sequence);
   scale.read("prior_sigma", sc.prior_sigma);

@@ -22,6 +22,14 @@ void set_length(PairReport& pair, double length) {
 }
 
 bool confident_ground(const PairReport& r) { return r.ground && r.ground->confident; }
+bool weak_ground(const PairReport& r) { return r.ground && r.ground->weak; }
+
+// Two independent measurements of one length as one (inverse-variance mean of the logarithms).
+ChainMeasurement combined(const ChainMeasurement& a, const ChainMeasurement& b) {
+  const double wa = 1 / (a.sigma * a.sigma), wb = 1 / (b.sigma * b.sigma);
+  return {std::exp((wa * std::log(a.value) + wb * std::log(b.value)) / (wa + wb)),
+          1 / std::sqrt(wa + wb)};
+}
 
 // What is known about each pair's length: its ground plane where confident, and its ratio to
 // the previous pair: measured by shared points (confident: precise; from a few points: weak),
@@ -81,7 +89,7 @@ void ScaleOptions::validate() const {
   carried.validate();
   chain.validate();
   if (!(ground_sigma > 0) || !(carried_sigma > 0) || !(weak_ratio_sigma > 0) ||
-      !(assumed_sigma > 0) || !(prior_sigma > 0))
+      !(weak_ground_sigma > 0) || !(assumed_sigma > 0) || !(prior_sigma > 0))
     throw InputError("scale options", "the sigmas must be positive");
   if (!(max_speed_change > 1)) throw InputError("scale.max_speed_change", "must be above 1");
   if (window_frames < 3) throw InputError("scale.window_frames", "must be at least 3");
@@ -170,15 +178,20 @@ void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& o
   std::vector<ChainPair> chain = chain_of(reports, options);
   std::vector<std::optional<double>> lengths = solve_scale_chain(chain, options.chain);
   apply_chain(lengths, targets, "scale");
-  // The runs of measured pairs that no ground plane reaches (between two stops, say) take the
-  // median of the metric speeds solved elsewhere in the sequence as a weak length each, which
-  // their ratios then shape, instead of the constant.
+  // The runs of measured pairs that no confident ground plane reaches (between two stops, say)
+  // take the median of the metric speeds solved elsewhere in the sequence as a weak length each,
+  // and their own weak road planes (a few points each) where they see one, which their ratios
+  // then shape, instead of the constant. Only here: in the chain itself a weak plane would stand
+  // alone for a whole run, which one wrong ratio then carries (a synthetic run came out 2.5
+  // times too long).
   std::vector<double> speeds;
   for (std::size_t k = 0; k < pairs.size(); ++k)
     if (lengths[k] && pairs[k].pose.path == PosePath::essential && pairs[k].dt > 0)
       speeds.push_back(*lengths[k] / pairs[k].dt);
-  if (speeds.empty()) return;
-  const double median_speed = median_of(speeds);
+  const bool any_weak = std::any_of(pairs.begin(), pairs.end(), weak_ground);
+  if (speeds.empty() && !any_weak) return;
+  const std::optional<double> median_speed =
+      speeds.empty() ? std::nullopt : std::optional<double>(median_of(speeds));
   std::vector<PairReport*> unreached;
   std::vector<ChainPair> rest;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
@@ -190,8 +203,13 @@ void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& o
       continue;
     ChainPair link = chain[k];
     if (rest.empty() || unreached.back() != &pairs[k - 1]) link.ratio.reset();  // a new run
-    if (r.dt > 0 && std::isfinite(r.dt))
-      link.absolute = ChainMeasurement{median_speed * r.dt, options.assumed_sigma};
+    if (median_speed && r.dt > 0 && std::isfinite(r.dt))
+      link.absolute = ChainMeasurement{*median_speed * r.dt, options.assumed_sigma};
+    if (weak_ground(r) && r.ground->scale > 0) {
+      const ChainMeasurement plane{r.ground->scale,
+                                   std::max(r.ground->standard_error, options.weak_ground_sigma)};
+      link.absolute = link.absolute ? combined(*link.absolute, plane) : plane;
+    }
     unreached.push_back(&r);
     rest.push_back(link);
   }
@@ -199,7 +217,11 @@ void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& o
   for (std::size_t k = 0; k < unreached.size(); ++k) {
     if (!assumed[k]) continue;
     set_length(*unreached[k], *assumed[k]);
-    unreached[k]->pose.scale_origin = ScaleOrigin::sequence_speed;
+    // Without a median speed, a pair without a plane of its own has its length from the run's
+    // weak planes, by its ratios.
+    unreached[k]->pose.scale_origin = weak_ground(*unreached[k]) ? ScaleOrigin::weak_ground
+                                      : median_speed             ? ScaleOrigin::sequence_speed
+                                                                 : ScaleOrigin::carried;
   }
 }
 

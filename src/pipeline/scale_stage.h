@@ -24,9 +24,10 @@ struct ScaleOptions {
   // The smallest relative sigma each measurement is given in the chain: a plane's standard error
   // leaves out how far its normal may be off; the ratios' leaves out correlated depth errors.
   double ground_sigma = 0.10, carried_sigma = 0.01;
-  double weak_ratio_sigma = 0.15;  // a ratio from fewer shared points than carried.min_points
-  double assumed_sigma = 0.3;      // a constant speed assumed between two pairs; a recent speed
-  double prior_sigma = 0.05;       // of the oldest pair's earlier estimate, where measured
+  double weak_ratio_sigma = 0.15;   // a ratio from fewer shared points than carried.min_points
+  double weak_ground_sigma = 0.35;  // a weak plane (GroundPlaneFit::weak), whole sequence only
+  double assumed_sigma = 0.3;       // a constant speed assumed between two pairs; a recent speed
+  double prior_sigma = 0.05;        // of the oldest pair's earlier estimate, where measured
   // The largest factor by which the speed may change from one pair to the next: a measured
   // ratio beyond it is dropped (the intervals' ratio is assumed instead).
   double max_speed_change = 3.0;
@@ -57,7 +58,9 @@ class ScaleStage final : public PairStage {
 };
 
 // The lengths of all of a sequence's pairs solved from the evidence the scale stage left on them
-// (ScaleOptions::whole_sequence). Pairs no ground plane reaches keep their lengths.
+// (ScaleOptions::whole_sequence). Runs that no confident ground plane reaches take the
+// sequence's median metric speed and their own weak planes (weak_ground_sigma), shaped by their
+// ratios; pairs nothing reaches keep their lengths.
 void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& options);
 
 }  // namespace matchloc

@@ -11,8 +11,8 @@ namespace {
 
 // In the order of the enums.
 constexpr const char* kScaleSourceNames[] = {"const", "speed", "ground", "auto"};
-constexpr const char* kScaleOriginNames[] = {"const",   "speed",        "ground",
-                                             "carried", "recent_speed", "sequence_speed"};
+constexpr const char* kScaleOriginNames[] = {
+    "const", "speed", "ground", "carried", "recent_speed", "sequence_speed", "weak_ground"};
 constexpr const char* kPathNames[] = {"essential", "stationary", "no_overlap", "degenerate"};
 constexpr const char* kPolicyNames[] = {"pi", "evidence"};
 constexpr const char* kRuleNames[] = {"none", "pi", "pure_rotation", "continued_turn", "straight"};

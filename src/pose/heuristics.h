@@ -28,8 +28,18 @@ std::string to_string(ScaleSource source);
 // points from pairs that see the ground), "recent_speed" (no ground plane within reach: the last
 // metric length, carried by a ratio where one was measured, else its speed times dt),
 // "sequence_speed" (no ground plane reaches it over the whole sequence, after a stop say: the
-// sequence's median metric speed times dt, shaped by the ratios measured around it).
-enum class ScaleOrigin { constant, speed, ground, carried, recent_speed, sequence_speed };
+// sequence's median metric speed times dt, shaped by the ratios measured around it),
+// "weak_ground" (its own road plane from fewer points than a confident one needs, weighed with
+// the ratios around it: no confident plane decided it).
+enum class ScaleOrigin {
+  constant,
+  speed,
+  ground,
+  carried,
+  recent_speed,
+  sequence_speed,
+  weak_ground
+};
 std::string to_string(ScaleOrigin origin);
 
 // How the pairs that nothing measured get their pose: the paper's rotation of `angle` for every

@@ -13,9 +13,10 @@
 namespace matchloc {
 namespace {
 
-// A road `height_m` below camera a, seen 6-30 m ahead, tilted by `pitch` about camera x, with
-// buildings and cars above it; camera b is `baseline_m` ahead. Matches from exact projections
-// plus `noise_px`, and the true geometry (unit baseline) as what stage 1 measured.
+// A road `height_m` below camera a (`road_points` of it), seen 6-30 m ahead, tilted by `pitch`
+// about camera x, with buildings and cars above it; camera b is `baseline_m` ahead. Matches from
+// exact projections plus `noise_px`, and the true geometry (unit baseline) as what stage 1
+// measured.
 struct RoadScene {
   std::vector<Match> matches;
   MeasuredGeometry geometry;
@@ -23,7 +24,7 @@ struct RoadScene {
 };
 
 RoadScene road_scene(const Camera& camera, double height_m, double baseline_m, double pitch,
-                     double noise_px, bool with_road = true) {
+                     double noise_px, int road_points = 80) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> lateral(-6, 6), ahead(6, 30), up(0.5, 8);
   std::normal_distribution<double> noise(0, noise_px);
@@ -33,7 +34,7 @@ RoadScene road_scene(const Camera& camera, double height_m, double baseline_m, d
   scene.geometry.R = rotation_about(Eigen::Vector3d::UnitY(), 0.03);
   scene.geometry.direction = Eigen::Vector3d(0.05, 0.0, -1.0).normalized();
   std::vector<Eigen::Vector3d> points;
-  for (int i = 0; i < 80 && with_road; ++i)  // on the road
+  for (int i = 0; i < road_points; ++i)  // on the road
     points.push_back(tilt * Eigen::Vector3d(lateral(rng), height_m, ahead(rng)) / baseline_m);
   for (int i = 0; i < 60; ++i)  // buildings and cars, above it
     points.push_back(tilt * Eigen::Vector3d(lateral(rng), height_m - up(rng), ahead(rng)) /
@@ -89,10 +90,34 @@ TEST(GroundPlane, AHeldNormalTakesThePitchFromTheMount) {
 
 TEST(GroundPlane, NotConfidentWithoutARoad) {
   const Camera camera = testing::kitti_camera();
-  const RoadScene scene = road_scene(camera, 1.65, 8.25, 0, 0.3, /*with_road=*/false);
+  const RoadScene scene = road_scene(camera, 1.65, 8.25, 0, 0.3, /*road_points=*/0);
   const auto fit =
       fit_ground_plane(scene.matches, scene.geometry, camera, CameraMount{1.65, scene.down});
-  EXPECT_TRUE(!fit || !fit->confident);
+  EXPECT_TRUE(!fit || (!fit->confident && !fit->weak));
+}
+
+// A road seen in a few points (6 of the triangulated ones on it) is too little to be sure of,
+// but still a length to fall back on.
+TEST(GroundPlane, AFewRoadPointsMakeAWeakPlane) {
+  const Camera camera = testing::kitti_camera();
+  const RoadScene scene = road_scene(camera, 1.65, 8.25, 0, 0.3, /*road_points=*/18);
+  const auto fit =
+      fit_ground_plane(scene.matches, scene.geometry, camera, CameraMount{1.65, scene.down});
+  ASSERT_TRUE(fit);
+  EXPECT_FALSE(fit->confident);
+  EXPECT_TRUE(fit->weak);
+  EXPECT_GE(fit->inliers, 4);
+  EXPECT_NEAR(fit->scale, 8.25, 0.05 * 8.25);
+  GroundPlaneOptions stricter;
+  stricter.weak_min_inliers = fit->inliers + 1;
+  const auto strict = fit_ground_plane(scene.matches, scene.geometry, camera,
+                                       CameraMount{1.65, scene.down}, stricter);
+  ASSERT_TRUE(strict);
+  EXPECT_FALSE(strict->weak);
+  stricter.weak_min_inliers = stricter.min_inliers + 1;
+  EXPECT_THROW(fit_ground_plane(scene.matches, scene.geometry, camera,
+                                CameraMount{1.65, scene.down}, stricter),
+               InputError);
 }
 
 TEST(GroundPlane, NothingForAStationaryGeometryAndBadOptionsThrow) {

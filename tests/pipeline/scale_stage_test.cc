@@ -28,6 +28,14 @@ void see_ground(PairReport& pair, double length_m) {
   pair.ground = fit;
 }
 
+void see_weak_ground(PairReport& pair, double length_m) {
+  GroundPlaneFit fit;
+  fit.scale = length_m;
+  fit.weak = true;
+  fit.standard_error = 0.05;
+  pair.ground = fit;
+}
+
 void carry(PairReport& pair, double ratio, int points, bool confident) {
   CarriedScale carried;
   carried.ratio = ratio;
@@ -100,6 +108,26 @@ TEST(SequenceScales, NoSpeedIsAssumedAcrossAGap) {
     EXPECT_NEAR(pairs[k].pose.pose.t.norm(), 4.0, 0.5) << "pair " << k;
     EXPECT_EQ(pairs[k].pose.scale_origin, ScaleOrigin::sequence_speed) << "pair " << k;
   }
+}
+
+// Weak road planes (a few points each) give a sequence that no confident plane reaches its
+// lengths, 5 m a pair and not the constant's 10; beside a confident plane they barely count.
+TEST(SequenceScales, WeakGroundPlanesStandInWhereNoConfidentOneReaches) {
+  std::vector<PairReport> pairs;
+  for (std::size_t k = 0; k < 4; ++k) pairs.push_back(measured_pair(k));
+  const double weak[] = {5.5, 4.5, 5.6, 4.4};
+  for (std::size_t k = 0; k < 4; ++k) see_weak_ground(pairs[k], weak[k]);
+  for (std::size_t k = 1; k < 4; ++k) carry(pairs[k], 1.0, 30, true);
+  solve_sequence_scales(pairs, ScaleOptions{});
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_NEAR(pairs[k].pose.pose.t.norm(), 5.0, 0.2) << "pair " << k;
+    EXPECT_EQ(pairs[k].pose.scale_origin, ScaleOrigin::weak_ground) << "pair " << k;
+  }
+  see_ground(pairs[3], 4.0);
+  solve_sequence_scales(pairs, ScaleOptions{});
+  for (std::size_t k = 0; k < 4; ++k)
+    EXPECT_NEAR(pairs[k].pose.pose.t.norm(), 4.0, 0.4) << "pair " << k;
+  EXPECT_EQ(pairs[3].pose.scale_origin, ScaleOrigin::ground);
 }
 
 }  // namespace
