@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <iostream>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <regex>
 
@@ -34,16 +35,33 @@ struct TrainFlags {
   std::string size;
 };
 
-// "PATH[@frames=A:B][@every=N]": the input read as `run` reads it, only frames A:B, and with
-// @every=N each of its N phases as a sequence of its own (all the pairs N frames apart).
+double parse_positive(const std::string& text, const std::string& spec, const char* problem) {
+  std::size_t used = 0;
+  double value = 0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || !std::isfinite(value) || !(value > 0)) throw InputError(spec, problem);
+  return value;
+}
+
+// "PATH[@frames=A:B][@every=N][@camera-height=H]": the input read as `run` reads it, only frames
+// A:B, with @every=N each of its N phases as a sequence of its own (all the pairs N frames apart),
+// and with @camera-height=H its camera H metres above the road (over camera.json's mount), so
+// that inputs from different vehicles train one ground-plane stage 1.
 std::vector<io::Sequence> read_training_input(const std::string& spec, io::ReadOptions read) {
-  static const std::regex suffix("@(frames|every)=([^@]*)$");
+  static const std::regex suffix("@(frames|every|camera-height)=([^@]*)$");
   std::string path = spec;
   int every = 0;
+  std::optional<double> camera_height;
   std::smatch m;
   while (std::regex_search(path, m, suffix)) {
     if (m[1] == "frames") {
       read.frames = io::parse_frame_range(m[2], spec);
+    } else if (m[1] == "camera-height") {
+      camera_height = parse_positive(m[2], spec, "@camera-height= needs a height in metres");
     } else {
       try {
         every = std::stoi(m[2]);
@@ -63,6 +81,11 @@ std::vector<io::Sequence> read_training_input(const std::string& spec, io::ReadO
     for (io::Sequence& s : io::read_sequences(path, read)) {
       if (!s.ground_truth) throw InputError(path, "has no ground truth: training needs it");
       if (every > 0) s.id += "@every=" + std::to_string(every) + "@phase=" + std::to_string(phase);
+      if (camera_height) {
+        CameraMount mount = s.camera.mount.value_or(CameraMount{});
+        mount.height_m = *camera_height;
+        s.camera.mount = mount;
+      }
       out.push_back(std::move(s));
     }
   }
@@ -126,7 +149,8 @@ void add_train_command(CLI::App& app) {
   command
       ->add_option("--train", train->train,
                    "Training input, as run reads it; PATH@frames=A:B takes frames A:B, "
-                   "PATH@every=N each of its N phases")
+                   "PATH@every=N each of its N phases, PATH@camera-height=H puts its camera H m "
+                   "above the road")
       ->required();
   command->add_option("--val", train->val,
                       "Validation input (default: a share of the training sequences)");

@@ -504,6 +504,9 @@ TEST(Cli, TrainWritesAModelThatRunRefinesWith) {
   ASSERT_EQ(alone_run.exit_code, 0) << alone_run.err;
   expect_bad_input(run_cli(train + model + "-2 --preset huge"), "--preset");
   expect_bad_input(run_cli(train + model + "-2 --preset smoke --size 10x10"), "--size");
+  expect_bad_input(run_cli("train --train " + seq + "@camera-height=-1 --preset smoke -q -o " +
+                           (dir / "m").string()),
+                   "@camera-height= needs a height in metres");
   const fs::path no_truth = make_folder("cli-train-no-truth");
   expect_bad_input(run_cli("train --train " + no_truth.string() + " --preset smoke -q -o " +
                            (dir / "m").string()),
