@@ -139,8 +139,9 @@ void ScaleStage::process(FrameWindow& window, const Camera& camera) const {
   for (const WindowPair& p : pairs) reports.push_back(&p.report);
   std::vector<ChainPair> chain = chain_of(reports, options_);
   // The oldest pair's length so far stands for the pairs that left the window.
+  // (Not a length of zero: a later stage, the refiner, may have left one.)
   const PairReport& oldest = pairs.front().report;
-  if (oldest.pose.path != PosePath::stationary &&
+  if (oldest.pose.path != PosePath::stationary && oldest.pose.pose.t.norm() > 0 &&
       (is_measured_metric(oldest.pose.scale_origin) ||
        oldest.pose.scale_origin == ScaleOrigin::recent_speed)) {
     chain.front().absolute = ChainMeasurement{oldest.pose.pose.t.norm(),

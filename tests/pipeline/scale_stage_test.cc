@@ -130,5 +130,25 @@ TEST(SequenceScales, WeakGroundPlanesStandInWhereNoConfidentOneReaches) {
   EXPECT_EQ(pairs[3].pose.scale_origin, ScaleOrigin::ground);
 }
 
+// A stage after the scale (the refiner) may leave a pair a length of zero: the scale stage of the
+// frames after it, which holds the window's oldest length as a prior, goes on (it threw an
+// internal error once, on a synthetic sequence refined by a model).
+TEST(ScaleStage, AZeroLengthLeftByALaterStageIsNoPrior) {
+  FrameWindow window(3);
+  window.start({0, 0.0, {}, nullptr});
+  for (std::size_t k = 0; k < 2; ++k) {
+    WindowPair pair;
+    pair.report = measured_pair(k);
+    pair.report.pose.path = PosePath::no_overlap;  // nothing to fit a road to
+    pair.report.pose.scale_origin = ScaleOrigin::ground;
+    if (k == 0) pair.report.pose.pose.t.setZero();  // as the refiner left it
+    window.push({k + 1, static_cast<double>(k + 1), {}, nullptr}, std::move(pair));
+  }
+  const ScaleStage stage(ScaleSource::automatic, CameraMount{1.5, Eigen::Vector3d::UnitY()},
+                         ScaleOptions{});
+  EXPECT_NO_THROW(stage.process(window, Camera{}));
+  EXPECT_EQ(window.pairs().front().report.pose.pose.t.norm(), 0.0);
+}
+
 }  // namespace
 }  // namespace matchloc
