@@ -29,6 +29,7 @@ struct TrainFlags {
   int epochs = 0;            // 0: the preset's
   double learning_rate = 0;  // 0: the preset's
   bool no_augment = false;
+  bool absolute_loss = false;
   bool second_stage_only = false;
   std::string encoder;
   stage2::PairInputOptions inputs;  // the given ones replace the preset's
@@ -171,6 +172,9 @@ void add_train_command(CLI::App& app) {
   command->add_option("--encoder", train->encoder,
                       "resnet18, resnet34, efficientnet-b0 (default: the preset's)");
   command->add_flag("--no-augment", train->no_augment, "Train without augmentations");
+  command->add_flag("--absolute-loss", train->absolute_loss,
+                    "The translation's loss in metres, as the paper (default: relative to the "
+                    "true length, at least 1 m)");
   add_input_flags(*command, train->inputs, train->size);
   command->add_flag("--second-stage-only", train->second_stage_only,
                     "The network alone: no stage-1 pose in or added to its output");
@@ -188,6 +192,7 @@ void add_train_command(CLI::App& app) {
     if (train->learning_rate > 0) preset.learning_rate = train->learning_rate;
     if (!train->encoder.empty()) preset.encoder = train->encoder;
     if (train->no_augment) preset.augment = false;
+    if (train->absolute_loss) preset.relative_translation = false;
     if (train->second_stage_only) preset.use_stage1_pose = false;
     if (given("--depth")) preset.inputs.depth = train->inputs.depth;
     if (given("--flow")) preset.inputs.flow = train->inputs.flow;
@@ -224,6 +229,7 @@ void add_train_command(CLI::App& app) {
         {"preset", preset.name},         {"encoder", preset.encoder},
         {"epochs", preset.epochs},       {"learning_rate", preset.learning_rate},
         {"augment", preset.augment},     {"use_stage1_pose", preset.use_stage1_pose},
+        {"beta", preset.beta},           {"relative_translation", preset.relative_translation},
         {"ensemble", train->ensemble},   {"seed", train->seed},
         {"mean_speed_mps", speed},       {"train", nlohmann::json::array()},
         {"val", nlohmann::json::array()}};

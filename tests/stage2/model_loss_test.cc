@@ -80,6 +80,16 @@ TEST(Stage2ModelLoss, ClosedFormValues) {
   const PoseLoss two =
       pose_loss(t, identity.expand({2, 4}), torch::zeros({2, 3}, kDouble), identity.expand({2, 4}));
   EXPECT_NEAR(two.translation.item<double>(), 3.0, 1e-15);
+  // Relative: each error over max(|t_gt|, 1 m): 5 m off a 100 m pair and 1 m off a 0.5 m one.
+  PoseLossOptions relative;
+  relative.relative_translation = true;
+  const torch::Tensor t_gt = torch::tensor({{3.0, 4.0, 100.0}, {0.0, 0.0, 0.5}}, kDouble);
+  const torch::Tensor off = t_gt + torch::tensor({{0.0, 0.0, 5.0}, {0.0, 0.0, -1.0}}, kDouble);
+  EXPECT_NEAR(pose_loss(off, identity.expand({2, 4}), t_gt, identity.expand({2, 4}), relative)
+                  .translation.item<double>(),
+              (5.0 / std::sqrt(9.0 + 16.0 + 10000.0) + 1.0) / 2, 1e-12);
+  relative.relative_floor_m = 0;
+  matchloc::testing::expect_input_error([&] { relative.validate(); }, {"relative_floor_m"});
   // q = q_gt: 2 (acos(a) - eps / sqrt(1 - a^2)), a = 1 - eps, the tangent's value at 1 (about
   // sqrt(2 eps), 1.4e-3 rad for the default eps), not 0.
   const double eps = PoseLossOptions().eps, a = 1 - eps;
@@ -135,6 +145,10 @@ TEST(Stage2ModelLoss, GradientMatchesFiniteDifferences) {
   }
   // With the default eps the gradient at q = q_gt is finite and matches too.
   EXPECT_LT(gradient_error(t, identity, t_gt, identity, PoseLossOptions(), 1e-8), 1e-5);
+  // The relative translation loss too.
+  PoseLossOptions relative = options;
+  relative.relative_translation = true;
+  EXPECT_LT(gradient_error(t.expand({4, 3}), q, t_gt.expand({4, 3}), q_gt, relative, 1e-6), 1e-6);
 }
 
 }  // namespace

@@ -19,7 +19,10 @@ PoseLoss pose_loss(const torch::Tensor& t, const torch::Tensor& q, const torch::
   if (t.dim() != 2 || t.size(1) != 3 || q.dim() != 2 || q.size(1) != 4 ||
       t_gt.sizes() != t.sizes() || q_gt.sizes() != q.sizes() || q.size(0) != t.size(0))
     throw InputError("pose loss", "needs t, t_gt [B, 3] and q, q_gt [B, 4]");
-  const torch::Tensor translation = (t - t_gt).norm(2, 1).mean();
+  torch::Tensor error = (t - t_gt).norm(2, 1);
+  if (options.relative_translation)
+    error = error / t_gt.norm(2, 1).clamp_min(options.relative_floor_m);
+  const torch::Tensor translation = error.mean();
   const torch::Tensor rotation = (2 * extended_arccos((q * q_gt).sum(1).abs(), options.eps)).mean();
   return {translation, rotation, translation + options.beta * rotation};
 }

@@ -1,6 +1,7 @@
 // The refiner's training loss, mimicking the evaluation metrics (paper, "Pose representation"):
 // L_r = 2 arccos(|q . q_gt|) with arccos extended linearly on [1 - eps, 1] (tangent at 1 - eps,
-// so the gradient stays finite where q = +-q_gt), L_t = |t - t_gt|_2, total = L_t + beta L_r.
+// so the gradient stays finite where q = +-q_gt), L_t = |t - t_gt|_2 (or relative to |t_gt|, see
+// PoseLossOptions), total = L_t + beta L_r.
 // Being the tangent, the extension is not 0 at 1: L_r(q = q_gt) = 2 (acos(a) - eps / sqrt(1 -
 // a^2)) with a = 1 - eps, about sqrt(2 eps) (1.4e-3 rad for eps = 1e-6), a constant offset with
 // no effect on the gradient.

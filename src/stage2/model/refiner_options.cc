@@ -108,6 +108,8 @@ RefinerOptions RefinerOptions::from_json(const std::string& text, const std::str
 void PoseLossOptions::validate() const {
   if (!(beta >= 0.0)) throw InputError("pose loss options", "beta must be >= 0");
   if (!(eps > 0.0 && eps < 1.0)) throw InputError("pose loss options", "eps must be in (0, 1)");
+  if (!(relative_floor_m > 0.0))
+    throw InputError("pose loss options", "relative_floor_m must be positive");
 }
 
 }  // namespace matchloc::stage2

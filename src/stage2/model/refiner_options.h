@@ -52,6 +52,11 @@ struct PoseLossOptions {
   double beta = 1.0;
   // arccos is extended linearly on [1 - eps, 1] (tangent at 1 - eps): finite gradients.
   double eps = 1e-6;
+  // false: L_t = |t - t_gt| in metres, as the challenge metric counts it. true: divided by
+  // max(|t_gt|, relative_floor_m), so that a 5 m pair weighs as much as a 300 m one across a gap
+  // (in metres the long pairs of a mixed training set decide what the network learns).
+  bool relative_translation = false;
+  double relative_floor_m = 1.0;
 
   void validate() const;
 };

@@ -20,6 +20,10 @@ struct TrainPreset {
   int batch_size = 16;
   double learning_rate = 3e-4;
   double beta = 10.0;  // L_t + beta L_r: a radian weighs as 10 m (rotations are small)
+  // L_t relative to the true length (PoseLossOptions): in metres, the long pairs across the
+  // synthetic gaps decide what the quick preset learns, and on KITTI 07 frames 100-159 its R_t
+  // was 1.07 m against 0.58 m relative (the speed prior's 0.60 m).
+  bool relative_translation = true;
   // Without --val: this share of the training sequences (at least one of two or more) is held
   // back for validation, whole sequences.
   double val_share = 0.15;

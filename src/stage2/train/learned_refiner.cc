@@ -32,6 +32,7 @@ TrainOptions train_options(const TrainJob& job) {
   o.refiner.use_stage1_pose = p.use_stage1_pose;
   o.refiner.stage1_pose_to_head = p.use_stage1_pose;  // no stage-1 pose, none into the head
   o.loss.beta = p.beta;
+  o.loss.relative_translation = p.relative_translation;
   o.augment_enabled = p.augment;
   o.epochs = p.epochs;
   o.batch_size = p.batch_size;
