@@ -229,8 +229,9 @@ void add_run_command(CLI::App& app) {
   command
       ->add_option("--refiner-use", request->refiner_use,
                    "What the refined pose replaces: magnitude (where stage 1 measured R and the "
-                   "direction, only the length) or pose (all, as the paper)")
-      ->check(CLI::IsMember({"magnitude", "pose"}))
+                   "direction, only the length), length (only the length, everywhere) or pose "
+                   "(all, as the paper)")
+      ->check(CLI::IsMember({"magnitude", "length", "pose"}))
       ->capture_default_str();
   command->add_option("input", request->input,
                       "Folder, KITTI sequence, TUM folder, challenge CSV, folder of images or "

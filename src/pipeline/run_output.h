@@ -34,7 +34,7 @@ struct RunRequest {
   // A trained refiner's folder (stage2/refine): recorded in config.json; the caller builds its
   // stage and passes it to run_to_folder.
   std::string refiner_model;
-  std::string refiner_use = "magnitude";  // stage2/refine's RefinerUse, by name
+  std::string refiner_use = "length";  // stage2/refine's RefinerUse, by name
   bool quiet = false;
   // Told, one line each as soon as known, where each sequence's timestamps and camera came
   // from (an estimated focal length included) and the readers' warnings; the CLI prints them.

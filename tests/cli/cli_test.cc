@@ -479,7 +479,7 @@ TEST(Cli, TrainWritesAModelThatRunRefinesWith) {
   for (const auto& pair : report["sequences"][0]["pairs"]) EXPECT_EQ(pair["amended_by"], stages);
   const nlohmann::json config = nlohmann::json::parse(slurp(fs::path(out) / "config.json"));
   EXPECT_EQ(config["refiner"]["model"], model);
-  EXPECT_EQ(config["refiner"]["use"], "magnitude");
+  EXPECT_EQ(config["refiner"]["use"], "length");
   EXPECT_EQ(config["heuristics"]["scale_source"], "speed");  // from the model
   ASSERT_EQ(run_cli("run --config " + out + "/config.json -q -o " + again).exit_code, 0);
   EXPECT_EQ(slurp(fs::path(out) / "trajectory.txt"), slurp(fs::path(again) / "trajectory.txt"));

@@ -38,6 +38,19 @@ OdometryOptions stage1_only() {
   return options;
 }
 
+// The stage of a refiner that answers `answer` for every pair, on 96 x 64 inputs.
+RefinerStage fixed_stage(const Pose& answer, std::vector<PairSample>& seen, RefinerUse use) {
+  PairInputOptions inputs;
+  inputs.size = {96, 64};
+  return RefinerStage(std::make_unique<FixedRefiner>(answer, &seen), inputs, 0.0, use);
+}
+
+// A rotation of 0.1 rad and a translation of about 3 m along +-z.
+Pose fixed_answer(double z) {
+  return {Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()).toRotationMatrix(),
+          Eigen::Vector3d(0.5, -0.2, z)};
+}
+
 TEST(RefinerStage, ReplacesEveryPairsPoseWithTheModelsOnTheTrainingInputs) {
   const io::Sequence& sequence = testing::inputs_sequence();
   const Pose answer{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.1, -0.2, -3.0)};
@@ -70,13 +83,9 @@ TEST(RefinerStage, ReplacesEveryPairsPoseWithTheModelsOnTheTrainingInputs) {
 
 TEST(RefinerStage, MagnitudeUseKeepsWhatStageOneMeasured) {
   const io::Sequence& sequence = testing::inputs_sequence();
-  const Pose answer{Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()).toRotationMatrix(),
-                    Eigen::Vector3d(0.5, -0.2, 3.0)};
+  const Pose answer = fixed_answer(3.0);
   std::vector<PairSample> seen;
-  PairInputOptions inputs;
-  inputs.size = {96, 64};
-  const RefinerStage stage(std::make_unique<FixedRefiner>(answer, &seen), inputs, 0.0,
-                           RefinerUse::magnitude);
+  const RefinerStage stage = fixed_stage(answer, seen, RefinerUse::magnitude);
   const auto matcher = make_matcher("sift");
   const OdometryResult refined = run_odometry(sequence, *matcher, stage1_only(), {&stage});
   const OdometryResult plain = run_odometry(sequence, *matcher, stage1_only());
@@ -97,6 +106,36 @@ TEST(RefinerStage, MagnitudeUseKeepsWhatStageOneMeasured) {
   EXPECT_GE(essential, 3);
   EXPECT_EQ(parse_refiner_use("pose"), RefinerUse::pose);
   EXPECT_THROW(parse_refiner_use("rotation"), InputError);
+}
+
+// Also where nothing was measured: every pair's few matches below min_confident_matches, so the
+// heuristics' rotations and assumed headings stand (`magnitude` would take the model's there).
+TEST(RefinerStage, LengthUseKeepsStageOnesRotationAndDirectionEverywhere) {
+  const io::Sequence& sequence = testing::inputs_sequence();
+  const Pose answer = fixed_answer(-3.0);
+  std::vector<PairSample> seen;
+  const RefinerStage stage = fixed_stage(answer, seen, RefinerUse::length);
+  const auto matcher = make_matcher("sift");
+  OdometryOptions unmeasured = stage1_only();
+  unmeasured.two_view.min_confident_matches = 1000000;
+  for (const OdometryOptions& options : {stage1_only(), unmeasured}) {
+    const OdometryResult refined = run_odometry(sequence, *matcher, options, {&stage});
+    const OdometryResult plain = run_odometry(sequence, *matcher, options);
+    ASSERT_EQ(refined.pairs.size(), plain.pairs.size());
+    int scaled = 0;
+    for (std::size_t i = 0; i < refined.pairs.size(); ++i) {
+      const Pose& r = refined.pairs[i].pose.pose;
+      const Pose& stage1 = plain.pairs[i].pose.pose;
+      EXPECT_LT((r.R - stage1.R).norm(), 1e-12) << "pair " << i;
+      if (stage1.t.norm() == 0) continue;
+      const Eigen::Vector3d d = stage1.t.normalized();
+      EXPECT_LT((r.t - std::max(0.0, answer.t.dot(d)) * d).norm(), 1e-12) << "pair " << i;
+      if (r.t.norm() > 1) ++scaled;
+    }
+    EXPECT_GE(scaled, 3);
+  }
+  EXPECT_EQ(parse_refiner_use("length"), RefinerUse::length);
+  EXPECT_EQ(to_string(RefinerUse::length), "length");
 }
 
 TEST(TrainPresets, AreValidAndUnknownNamesListTheKnownOnes) {

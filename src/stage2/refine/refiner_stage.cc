@@ -6,13 +6,17 @@
 
 namespace matchloc::stage2 {
 
+namespace {
+constexpr const char* kUseNames[] = {"pose", "magnitude", "length"};  // in the enum's order
+}  // namespace
+
 RefinerUse parse_refiner_use(const std::string& name) {
-  if (name == "pose") return RefinerUse::pose;
-  if (name == "magnitude") return RefinerUse::magnitude;
-  throw InputError("--refiner-use", "unknown use '" + name + "' (known: magnitude, pose)");
+  for (int k = 0; k < 3; ++k)
+    if (name == kUseNames[k]) return static_cast<RefinerUse>(k);
+  throw InputError("--refiner-use", "unknown use '" + name + "' (known: magnitude, length, pose)");
 }
 
-std::string to_string(RefinerUse use) { return use == RefinerUse::pose ? "pose" : "magnitude"; }
+std::string to_string(RefinerUse use) { return kUseNames[static_cast<int>(use)]; }
 
 RefinerStage::RefinerStage(std::unique_ptr<PoseRefiner> refiner, const PairInputOptions& inputs,
                            double min_confidence, RefinerUse use)
@@ -28,7 +32,12 @@ void RefinerStage::process(FrameWindow& window, const Camera& camera) const {
                                         pair.matches, report.two_view, report.pose.pose);
   const Pose refined = refiner_->refine(sample);
   const auto& measured = report.two_view.geometry;
-  if (use_ == RefinerUse::pose || !measured) {
+  if (use_ == RefinerUse::length) {
+    // Along stage 1's translation, whatever gave it (nothing to scale for a stationary pair).
+    const double norm = report.pose.pose.t.norm();
+    if (norm > 0)
+      report.pose.pose.t *= std::max(0.0, refined.t.dot(report.pose.pose.t) / norm) / norm;
+  } else if (use_ == RefinerUse::pose || !measured) {
     report.pose.pose = refined;
   } else if (measured->model == GeometryModel::essential) {
     // The pose's R is the measured one (the heuristics keep it); the measured unit direction

@@ -14,8 +14,10 @@ namespace matchloc::stage2 {
 // What the refined pose replaces. `pose`: all of it, as the paper does. `magnitude`: only what
 // stage 1 could not measure: a measured rotation stays, a measured direction keeps its line and
 // takes the refined translation's length along it; where nothing was measured (the heuristics'
-// pairs) the refined pose replaces all.
-enum class RefinerUse { pose, magnitude };
+// pairs) the refined pose replaces all. `length`: only the length, everywhere: the rotation and
+// the direction stay stage 1's, measured or the heuristics' (whose evidence rules give better
+// rotations than the quick preset's network: synthetic R_r 0.0517 rad against 0.0539).
+enum class RefinerUse { pose, magnitude, length };
 RefinerUse parse_refiner_use(const std::string& name);  // InputError("--refiner-use", ...)
 std::string to_string(RefinerUse use);
 
