@@ -14,7 +14,8 @@
 # (--epochs: of the second-stage-only rows, to fit them in less time; "both" keeps the preset's)
 # rows: stage 1 (10 m); stage 1 with the training data's mean speed; second stage only; + aug;
 #       ensemble; ensemble + aug (each alone, and with stage 1's measured rotation and direction
-#       kept); both stages (stage 1 at the mean speed + the refiner, aug; both --refiner-use).
+#       kept); both stages (stage 1 at the mean speed + the refiner, aug; both --refiner-use);
+#       stage 1 with the road's scale (auto, the mean speed as its fallback), alone and refined.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 MATCHLOC=${MATCHLOC:-$PWD/build/bin/matchloc}
@@ -55,13 +56,16 @@ train() {  # train ROW [flags]: WORK/models/ROW, timed into WORK/models/ROW.seco
   echo $((SECONDS - start)) > "$work/models/$row.seconds"
 }
 
-# evaluate ROW [run flags]: every held-out run of the row into WORK/runs/ROW/...
+# evaluate ROW [run flags]: every held-out run of the row into WORK/runs/ROW/... (KITTI's runs
+# also with the flags in kitti_flags)
+kitti_flags=()
 evaluate() {
   local row=$1; shift
   for phase in 0 1 2 3 4 5 6 7 8 9; do
     local out=$work/runs/$row/kitti-$phase
     [[ -f $out/metrics.json ]] ||
-      "$MATCHLOC" run "$KITTI" --frames 100:160 --every 10 --phase "$phase" -q -o "$out" "$@" >/dev/null
+      "$MATCHLOC" run "$KITTI" --frames 100:160 --every 10 --phase "$phase" -q -o "$out" \
+        "${kitti_flags[@]}" "$@" >/dev/null
   done
   for s in 1000 1001 1002; do
     local out=$work/runs/$row/synth-$s
@@ -96,6 +100,20 @@ evaluate both-pose --refiner "$work/models/both" --refiner-use pose
 evaluate both --refiner "$work/models/both" --refiner-use magnitude
 row_names+=(both-pose both)
 
+# Stage 1 with the road's scale (--scale-source auto; KITTI's camera 1.65 m above the road, the
+# synthetic sequences' in their camera.json), the mean speed where no road plane reaches, alone
+# and refined by a model trained on that stage 1.
+ground_inputs=()
+for s in 1 2 3 4 5 6 7 8; do ground_inputs+=(--train "$work/synth-$s"); done
+for every in 5 10 15; do ground_inputs+=(--train "$KITTI@frames=0:100@every=$every@camera-height=1.65"); done
+train_inputs=("${ground_inputs[@]}")
+train both-ground --scale-source auto --speed "$speed"
+kitti_flags=(--camera-height 1.65)
+evaluate stage1-ground --scale-source auto --speed "$speed"
+evaluate both-ground --refiner "$work/models/both-ground" --refiner-use magnitude
+kitti_flags=()
+row_names+=(stage1-ground both-ground)
+
 python3 - "$work" "$speed" "${row_names[@]}" <<'PY'
 import json, os, sys
 work, speed, rows = sys.argv[1], float(sys.argv[2]), sys.argv[3:]
@@ -103,7 +121,9 @@ labels = {"stage1-10m": "stage 1, 10 m", "stage1-speed": f"stage 1, {speed:.2f} 
           "second-only": "second stage only", "second-aug": "+ augmentations",
           "second-ensemble": "ensemble", "second-ensemble-aug": "ensemble + augmentations",
           "both-pose": "both stages (--refiner-use pose)",
-          "both": "both stages (--refiner-use magnitude)"}
+          "both": "both stages (--refiner-use magnitude)",
+          "stage1-ground": f"stage 1, the road's scale, else {speed:.2f} m/s x dt",
+          "both-ground": "both stages over it (--refiner-use magnitude)"}
 for row in ["second-only", "second-aug", "second-ensemble", "second-ensemble-aug"]:
     labels[row + "-magnitude"] = labels[row] + ", stage 1's R and direction kept"
 def mean(row, prefix):
