@@ -97,7 +97,7 @@ if [[ $rows == all ]]; then
   done
 fi
 evaluate both-pose --refiner "$work/models/both" --refiner-use pose
-evaluate both --refiner "$work/models/both" --refiner-use magnitude
+evaluate both --refiner "$work/models/both" --refiner-use length
 row_names+=(both-pose both)
 
 # Stage 1 with the road's scale (--scale-source auto; KITTI's camera 1.65 m above the road, the
@@ -110,7 +110,7 @@ train_inputs=("${ground_inputs[@]}")
 train both-ground --scale-source auto --speed "$speed"
 kitti_flags=(--camera-height 1.65)
 evaluate stage1-ground --scale-source auto --speed "$speed"
-evaluate both-ground --refiner "$work/models/both-ground" --refiner-use magnitude
+evaluate both-ground --refiner "$work/models/both-ground" --refiner-use length
 kitti_flags=()
 row_names+=(stage1-ground both-ground)
 
@@ -121,9 +121,9 @@ labels = {"stage1-10m": "stage 1, 10 m", "stage1-speed": f"stage 1, {speed:.2f} 
           "second-only": "second stage only", "second-aug": "+ augmentations",
           "second-ensemble": "ensemble", "second-ensemble-aug": "ensemble + augmentations",
           "both-pose": "both stages (--refiner-use pose)",
-          "both": "both stages (--refiner-use magnitude)",
+          "both": "both stages (--refiner-use length)",
           "stage1-ground": f"stage 1, the road's scale, else {speed:.2f} m/s x dt",
-          "both-ground": "both stages over it (--refiner-use magnitude)"}
+          "both-ground": "both stages over it (--refiner-use length)"}
 for row in ["second-only", "second-aug", "second-ensemble", "second-ensemble-aug"]:
     labels[row + "-magnitude"] = labels[row] + ", stage 1's R and direction kept"
 def mean(row, prefix):
