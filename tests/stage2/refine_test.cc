@@ -45,10 +45,10 @@ RefinerStage fixed_stage(const Pose& answer, std::vector<PairSample>& seen, Refi
   return RefinerStage(std::make_unique<FixedRefiner>(answer, &seen), inputs, 0.0, use);
 }
 
-// A rotation of 0.1 rad and a translation of about 3 m along +-z.
-Pose fixed_answer(double z) {
+// A rotation of 0.1 rad and a translation of about 3 m forward (along -z, as stage 1's are).
+Pose fixed_answer() {
   return {Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()).toRotationMatrix(),
-          Eigen::Vector3d(0.5, -0.2, z)};
+          Eigen::Vector3d(0.5, -0.2, -3.0)};
 }
 
 TEST(RefinerStage, ReplacesEveryPairsPoseWithTheModelsOnTheTrainingInputs) {
@@ -83,7 +83,7 @@ TEST(RefinerStage, ReplacesEveryPairsPoseWithTheModelsOnTheTrainingInputs) {
 
 TEST(RefinerStage, MagnitudeUseKeepsWhatStageOneMeasured) {
   const io::Sequence& sequence = testing::inputs_sequence();
-  const Pose answer = fixed_answer(3.0);
+  const Pose answer = fixed_answer();
   std::vector<PairSample> seen;
   const RefinerStage stage = fixed_stage(answer, seen, RefinerUse::magnitude);
   const auto matcher = make_matcher("sift");
@@ -98,6 +98,7 @@ TEST(RefinerStage, MagnitudeUseKeepsWhatStageOneMeasured) {
       const Eigen::Vector3d& d = r.two_view.geometry->direction;
       EXPECT_LT((r.pose.pose.R - stage1.R).norm(), 1e-12) << "pair " << i;
       EXPECT_LT((r.pose.pose.t - std::max(0.0, answer.t.dot(d)) * d).norm(), 1e-12);
+      EXPECT_GT(r.pose.pose.t.norm(), 1.0);  // the refined length, not zero
     } else if (!r.two_view.geometry) {
       EXPECT_LT((r.pose.pose.R - answer.R).norm(), 1e-12) << "pair " << i;
       EXPECT_LT((r.pose.pose.t - answer.t).norm(), 1e-12);
@@ -112,7 +113,7 @@ TEST(RefinerStage, MagnitudeUseKeepsWhatStageOneMeasured) {
 // heuristics' rotations and assumed headings stand (`magnitude` would take the model's there).
 TEST(RefinerStage, LengthUseKeepsStageOnesRotationAndDirectionEverywhere) {
   const io::Sequence& sequence = testing::inputs_sequence();
-  const Pose answer = fixed_answer(-3.0);
+  const Pose answer = fixed_answer();
   std::vector<PairSample> seen;
   const RefinerStage stage = fixed_stage(answer, seen, RefinerUse::length);
   const auto matcher = make_matcher("sift");
