@@ -95,7 +95,7 @@ Camera parse_camera_json(const std::string& text, const std::string& path) {
   return camera;
 }
 
-void write_camera_json(const std::string& path, const Camera& camera) {
+std::string camera_json_text(const Camera& camera) {
   nlohmann::json json = {
       {"fx", camera.fx}, {"fy", camera.fy}, {"cx", camera.cx}, {"cy", camera.cy}};
   for (std::size_t i = 0; i < kDistortionKeys.size(); ++i)
@@ -108,8 +108,12 @@ void write_camera_json(const std::string& path, const Camera& camera) {
     const Eigen::Vector3d& d = camera.mount->down;
     json["mount"] = {{"height_m", camera.mount->height_m}, {"down", {d.x(), d.y(), d.z()}}};
   }
+  return json.dump(2) + '\n';
+}
+
+void write_camera_json(const std::string& path, const Camera& camera) {
   std::ofstream out(path);
-  out << json.dump(2) << '\n';
+  out << camera_json_text(camera);
   if (!out) throw InputError(path, "cannot write camera file");
 }
 

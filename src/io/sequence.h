@@ -150,6 +150,8 @@ std::optional<double> stamp_from_file_name(const std::string& file_name);
 Camera read_camera_json(const std::string& path);
 // The same from the file's text; errors name `source`.
 Camera parse_camera_json(const std::string& text, const std::string& source);
+// camera.json's text for `camera` (what write_camera_json writes).
+std::string camera_json_text(const Camera& camera);
 void write_camera_json(const std::string& path, const Camera& camera);
 // dir/camera.json, else dir/intrinsic_parameters.json; throws InputError naming both when neither
 // exists.

@@ -20,19 +20,13 @@ PairReport measured_pair(std::size_t k) {
   return pair;
 }
 
-void see_ground(PairReport& pair, double length_m) {
+// A confident road plane, or a weak one (a few points).
+void see_ground(PairReport& pair, double length_m, bool confident = true) {
   GroundPlaneFit fit;
   fit.scale = length_m;
-  fit.confident = true;
-  fit.standard_error = 0.02;
-  pair.ground = fit;
-}
-
-void see_weak_ground(PairReport& pair, double length_m) {
-  GroundPlaneFit fit;
-  fit.scale = length_m;
-  fit.weak = true;
-  fit.standard_error = 0.05;
+  fit.confident = confident;
+  fit.weak = !confident;
+  fit.standard_error = confident ? 0.02 : 0.05;
   pair.ground = fit;
 }
 
@@ -116,7 +110,7 @@ TEST(SequenceScales, WeakGroundPlanesStandInWhereNoConfidentOneReaches) {
   std::vector<PairReport> pairs;
   for (std::size_t k = 0; k < 4; ++k) pairs.push_back(measured_pair(k));
   const double weak[] = {5.5, 4.5, 5.6, 4.4};
-  for (std::size_t k = 0; k < 4; ++k) see_weak_ground(pairs[k], weak[k]);
+  for (std::size_t k = 0; k < 4; ++k) see_ground(pairs[k], weak[k], /*confident=*/false);
   for (std::size_t k = 1; k < 4; ++k) carry(pairs[k], 1.0, 30, true);
   solve_sequence_scales(pairs, ScaleOptions{});
   for (std::size_t k = 0; k < 4; ++k) {

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "io/sequence.h"
 #include "pipeline/run_config.h"
 
 namespace matchloc::stage2 {
@@ -216,14 +217,7 @@ nlohmann::json cache_key_json(const io::Sequence& sequence, const Matcher& match
           {"sequence",
            {{"source", sequence.source},
             {"id", sequence.id},
-            {"camera", camera_json(sequence.camera)},
-            {"mount", sequence.camera.mount
-                          ? nlohmann::json{{"height_m", sequence.camera.mount->height_m},
-                                           {"down",
-                                            {sequence.camera.mount->down.x(),
-                                             sequence.camera.mount->down.y(),
-                                             sequence.camera.mount->down.z()}}}
-                          : nlohmann::json(nullptr)},
+            {"camera", io::camera_json_text(sequence.camera)},  // its mount too
             {"frames", frames},
             {"ground_truth", sequence.ground_truth.has_value()}}},
           {"matcher",
