@@ -147,6 +147,13 @@ std::size_t window_capacity(const OdometryOptions& options, bool solved_window,
   return frames;
 }
 
+// The camera with the run's mount over its own: the two-view estimate's planar seed and the
+// stages see the same mount as the scale stage.
+Camera with_run_mount(Camera camera, const std::optional<CameraMount>& mount) {
+  if (mount) camera.mount = mount;
+  return camera;
+}
+
 std::optional<BundleStage> make_bundle_stage(const BundleOptions& options) {
   if (options.mode == BundleMode::off) return std::nullopt;
   return BundleStage(options);
@@ -157,7 +164,7 @@ std::optional<BundleStage> make_bundle_stage(const BundleOptions& options) {
 OdometryStream::OdometryStream(const Camera& camera, const Matcher& matcher,
                                const OdometryOptions& options, std::vector<const PairStage*> stages,
                                cv::Mat mask, std::string source)
-    : camera_(camera),
+    : camera_(with_run_mount(camera, options.mount)),
       matcher_(matcher),
       options_((options.validate(), options)),  // validated before any member reads it
       stages_(std::move(stages)),
@@ -217,7 +224,12 @@ Pose OdometryStream::add(cv::Mat gray, double timestamp, std::size_t index, doub
   pair.matches = matcher_.match(*previous.features, *features);
   report.timings.match_ms = ms_since(start);
   start = Clock::now();
-  report.two_view = estimate_two_view(pair.matches, camera_, options_.two_view);
+  // A car's path over a gap is no circular arc: the plausibility of a measured motion is
+  // judged over one frame interval only (demo seed 4's 45 s gap turned by 90 degrees and
+  // measured 82 with 14 inliers, far from the arc).
+  TwoViewOptions two_view = options_.two_view;
+  if (report.gap) two_view.planar.plausible_inliers = 0;
+  report.two_view = estimate_two_view(pair.matches, camera_, two_view);
   report.timings.estimate_ms = ms_since(start);
 
   if (options_.bundle.mode == BundleMode::full) sequence_matches_.push_back(pair.matches);

@@ -114,6 +114,14 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
         {"polish", {{"enabled", tv.polish.enabled}, {"widen_factor", tv.polish.widen_factor}}},
         {"stationary",
          {{"tolerance_px", tv.stationary.tolerance_px}, {"fraction", tv.stationary.fraction}}},
+        {"planar_seed",
+         {{"enabled", tv.planar.enabled},
+          {"heading", vector_json(tv.planar.heading)},
+          {"iterations", tv.planar.iterations},
+          {"seed_deviation_deg", tv.planar.seed_deviation_deg},
+          {"min_inlier_ratio", tv.planar.min_inlier_ratio},
+          {"plausible_inliers", tv.planar.plausible_inliers},
+          {"max_deviation_deg", tv.planar.max_deviation_deg}}},
         {"min_confidence", tv.min_confidence},
         {"min_confident_matches", tv.min_confident_matches},
         {"min_inliers", tv.min_inliers}}},
@@ -264,6 +272,15 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
   stationary.read("tolerance_px", tv.stationary.tolerance_px);
   stationary.read("fraction", tv.stationary.fraction);
   stationary.finish();
+  ObjectReader planar = two_view.child("planar_seed");
+  planar.read("enabled", tv.planar.enabled);
+  planar.read("heading", tv.planar.heading);
+  planar.read("iterations", tv.planar.iterations);
+  planar.read("seed_deviation_deg", tv.planar.seed_deviation_deg);
+  planar.read("min_inlier_ratio", tv.planar.min_inlier_ratio);
+  planar.read("plausible_inliers", tv.planar.plausible_inliers);
+  planar.read("max_deviation_deg", tv.planar.max_deviation_deg);
+  planar.finish();
   two_view.read("min_confidence", tv.min_confidence);
   two_view.read("min_confident_matches", tv.min_confident_matches);
   two_view.read("min_inliers", tv.min_inliers);

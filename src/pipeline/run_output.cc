@@ -86,7 +86,8 @@ json pair_json(const io::Sequence& sequence, const PairReport& pair,
                 {"rotation_deg", rotation_angle(g.R) * 180.0 / kPi},
                 {"direction", {g.direction.x(), g.direction.y(), g.direction.z()}},
                 {"inliers", g.inliers.size()},
-                {"cost", g.cost}};
+                {"cost", g.cost},
+                {"seed", g.planar_seed ? "planar" : "five_point"}};
   }
   json scale = json::object();
   if (pair.ground) {
@@ -121,6 +122,7 @@ json pair_json(const io::Sequence& sequence, const PairReport& pair,
           {"confident_matches", measured.confident},
           {"inliers", measured.estimator_inliers},
           {"measured", geometry},
+          {"measurement_failure", to_string(measured.failure)},
           {"rotation_deg", rotation_angle(pose.R) * 180.0 / kPi},
           {"translation_m", pose.t.norm()},
           {"matches_image", matches_folder.empty()

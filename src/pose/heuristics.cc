@@ -156,8 +156,9 @@ PairPose decide_unmeasured(const TwoViewResult& measured, double dt,
   if (result.rule == NoOverlapRule::none || no.policy == NoOverlapPolicy::paper) return result;
   const double magnitude = translation_magnitude(dt, options);
   const std::optional<PureRotationFit>& rotation = measured.pure_rotation;
-  if (measured.failure == MeasurementFailure::degenerate && rotation &&
-      rotation->inliers >= no.min_rotation_inliers &&
+  const bool unexplained = measured.failure == MeasurementFailure::degenerate ||
+                           measured.failure == MeasurementFailure::implausible;
+  if (unexplained && rotation && rotation->inliers >= no.min_rotation_inliers &&
       rotation->inliers >= no.min_rotation_fraction * measured.confident) {
     result.rule = NoOverlapRule::pure_rotation;
     result.pose = ahead(rotation->R, no.rotation_translation_fraction * magnitude, no.heading);

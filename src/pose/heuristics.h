@@ -105,7 +105,8 @@ struct HeuristicOptions {
 
 // How a pair's pose was produced: from the essential matrix; a pure rotation with no
 // translation (stationary); or the rotation heuristic because too few matches were confident
-// (no_overlap) or because they admit no essential matrix with enough inliers (degenerate).
+// (no_overlap) or because they admit no essential matrix with enough inliers, or only one whose
+// pose no vehicle drives (degenerate; TwoViewResult::failure tells which).
 enum class PosePath { essential, stationary, no_overlap, degenerate };
 std::string to_string(PosePath path);
 

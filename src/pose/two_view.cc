@@ -6,6 +6,7 @@
 #include <opencv2/core/eigen.hpp>
 
 #include "core/error.h"
+#include "pose/planar_motion.h"
 #include "pose/pure_rotation.h"
 #include "pose/relative_pose_polish.h"
 
@@ -16,7 +17,7 @@ namespace {
 constexpr const char* kMethodNames[] = {"ransac", "magsac", "gc-ransac", "prosac"};
 constexpr int kMethodCount = 4;
 constexpr const char* kModelNames[] = {"essential", "stationary"};
-constexpr const char* kFailureNames[] = {"none", "no_overlap", "degenerate"};
+constexpr const char* kFailureNames[] = {"none", "no_overlap", "degenerate", "implausible"};
 
 int opencv_method(RobustMethod method) {
   switch (method) {
@@ -216,6 +217,40 @@ MeasuredGeometry essential_geometry(const RelativePose& pose, const Rays& all,
   return g;
 }
 
+// The five-point pose, or the one polished from the planar-motion fit where that keeps enough
+// of the inliers and is nearer circular motion (PlanarSeedOptions).
+MeasuredGeometry weigh_planar_seed(MeasuredGeometry five_point, const RelativePose& pose,
+                                   const Rays& all, const std::vector<int>& index,
+                                   const CameraMount& mount, const TwoViewOptions& options,
+                                   double threshold) {
+  const PlanarSeedOptions& planar = options.planar;
+  const double deviation = circular_motion_deviation(pose, mount.down, planar.heading);
+  if (!(deviation > planar.seed_deviation_deg * kPi / 180)) return five_point;
+  const std::optional<PlanarMotionFit> fit =
+      fit_planar_motion(all, mount.down, threshold, planar.iterations);
+  if (!fit || fit->inliers < options.min_inliers) return five_point;
+  // Its sign: the one that puts more of its inliers in front of both cameras.
+  RelativePose seed = fit->pose, reversed{seed.R, -seed.t};
+  const Eigen::ArrayXd distances = sampson_distances(essential_matrix(seed), all);
+  std::vector<uchar> inliers(static_cast<std::size_t>(all.size()), 0);
+  int ahead = 0;
+  for (Eigen::Index i = 0; i < all.size(); ++i) {
+    if (!(std::abs(distances[i]) < threshold)) continue;
+    inliers[static_cast<std::size_t>(i)] = 1;
+    ahead += in_front(seed, all.a.col(i), all.b.col(i)) ? 1 : 0;
+    ahead -= in_front(reversed, all.a.col(i), all.b.col(i)) ? 1 : 0;
+  }
+  if (ahead < 0) seed = reversed;
+  if (options.polish.enabled)
+    seed = polish(seed, all, inliers, threshold, options.polish.widen_factor);
+  MeasuredGeometry grown = essential_geometry(seed, all, index, threshold);
+  grown.planar_seed = true;
+  const bool enough = static_cast<double>(grown.inliers.size()) >=
+                      planar.min_inlier_ratio * static_cast<double>(five_point.inliers.size());
+  const bool nearer = circular_motion_deviation(seed, mount.down, planar.heading) < deviation;
+  return enough && nearer ? grown : five_point;
+}
+
 }  // namespace
 
 RobustMethod parse_robust_method(const std::string& name) {
@@ -254,10 +289,24 @@ void StationaryOptions::validate() const {
     throw InputError("stationary options", "the inlier fraction must be in (0, 1]");
 }
 
+void PlanarSeedOptions::validate() const {
+  if (!(heading.norm() > 0))
+    throw InputError("planar seed options", "the heading must be non-zero");
+  if (iterations < 1) throw InputError("planar seed options", "the iterations must be positive");
+  if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1))
+    throw InputError("planar seed options", "the inlier ratio must be in [0, 1]");
+  if (plausible_inliers < 0)
+    throw InputError("planar seed options", "the plausible inlier count must not be negative");
+  if (!(max_deviation_deg >= 0 && max_deviation_deg <= 90) ||
+      !(seed_deviation_deg >= 0 && seed_deviation_deg <= 90))
+    throw InputError("planar seed options", "the deviations must be in [0, 90] degrees");
+}
+
 void TwoViewOptions::validate() const {
   ransac.validate();
   polish.validate();
   stationary.validate();
+  planar.validate();
   if (!(min_confidence >= 0 && min_confidence <= 1))
     throw InputError("--min-confidence", "the confidence threshold must be in [0, 1]");
   if (min_confident_matches < 0)
@@ -304,18 +353,30 @@ TwoViewResult estimate_two_view(const std::vector<Match>& matches, const Camera&
     result.estimator_inliers = static_cast<int>(inliers.size()) -
                                static_cast<int>(std::count(inliers.begin(), inliers.end(), 0));
   }
-  if (result.estimator_inliers < options.min_inliers) {
-    result.failure = MeasurementFailure::degenerate;
+  const auto fail = [&](MeasurementFailure failure) {
+    result.failure = failure;
+    result.geometry.reset();
     result.pure_rotation =
         options.stationary.enabled
             ? rotation
             : fit_pure_rotation(rays.a, rays.b, options.stationary.tolerance_px / camera.fx);
     return result;
-  }
+  };
+  if (result.estimator_inliers < options.min_inliers) return fail(MeasurementFailure::degenerate);
   const double threshold = options.ransac.threshold_px / camera.fx;
   if (options.polish.enabled)
     pose = polish(pose, rays, inliers, threshold, options.polish.widen_factor);
   result.geometry = essential_geometry(pose, rays, index, threshold);
+  if (!options.planar.enabled || !camera.mount) return result;
+  const PlanarSeedOptions& planar = options.planar;
+  result.geometry = weigh_planar_seed(std::move(*result.geometry), pose, rays, index, *camera.mount,
+                                      options, threshold);
+  const MeasuredGeometry& g = *result.geometry;
+  const double deviation =
+      circular_motion_deviation({g.R, g.direction}, camera.mount->down, planar.heading);
+  if (static_cast<int>(g.inliers.size()) < planar.plausible_inliers &&
+      deviation > planar.max_deviation_deg * kPi / 180)
+    return fail(MeasurementFailure::implausible);
   return result;
 }
 

@@ -55,10 +55,35 @@ struct StationaryOptions {
   void validate() const;
 };
 
+// Where the camera's mount is known (a vehicle on a road) and the five-point pose is more than
+// seed_deviation_deg from a vehicle's circular motion along `heading` (the vehicle's forward
+// direction in the camera: its optical axis for a normally mounted camera), the planar motion
+// that fits the matches (planar_motion.h) seeds a second polish; its pose replaces the
+// five-point one when it keeps at least min_inlier_ratio of that one's inliers and is nearer
+// circular motion. The five-point estimate, alone, is free to trade a turn's rotation for
+// sideways translation where the matches cannot tell them apart. Below the deviation the
+// five-point pose stands: weighed on every pair, the seed made KITTI 07's R_r 0.00272 rad
+// instead of 0.00223 (its road is no exact plane, and its camera sits ahead of the rear axle).
+// A measured pose with fewer than plausible_inliers inliers that is more than
+// max_deviation_deg from circular motion (a car sliding sideways, or reversing through a
+// turn) is implausible: nothing is measured, and the heuristics decide the pair. On demo seed
+// 1 such a pose came from 10 inliers of 46 matches on a 72 degree turn that no match survived.
+struct PlanarSeedOptions {
+  bool enabled = true;
+  Eigen::Vector3d heading = Eigen::Vector3d::UnitZ();
+  int iterations = 200;
+  double seed_deviation_deg = 15;
+  double min_inlier_ratio = 0.75;
+  int plausible_inliers = 20;
+  double max_deviation_deg = 45;
+  void validate() const;
+};
+
 struct TwoViewOptions {
   RansacOptions ransac;
   PolishOptions polish;
   StationaryOptions stationary;
+  PlanarSeedOptions planar;
   float min_confidence = 0.5f;     // a match counts as confident at or above this
   int min_confident_matches = 30;  // fewer: the pair has no overlap, nothing is measured
   int min_inliers = 8;             // fewer after estimation: the geometry is degenerate
@@ -77,11 +102,13 @@ struct MeasuredGeometry {
   Eigen::Vector3d direction = Eigen::Vector3d::Zero();  // unit t (b_from_a); zero when stationary
   std::vector<int> inliers;  // indices into the matches given, after the polish
   double cost = 0;           // the polish's final robust cost on those inliers (normalised units)
+  bool planar_seed = false;  // the pose grew from the planar-motion fit (PlanarSeedOptions)
 };
 
-// Why nothing was measured: too few confident matches (no_overlap), or enough of them but no
-// essential matrix with enough inliers (degenerate).
-enum class MeasurementFailure { none, no_overlap, degenerate };
+// Why nothing was measured: too few confident matches (no_overlap), enough of them but no
+// essential matrix with enough inliers (degenerate), or one whose pose no vehicle drives
+// (implausible, PlanarSeedOptions).
+enum class MeasurementFailure { none, no_overlap, degenerate, implausible };
 std::string to_string(MeasurementFailure failure);
 
 struct TwoViewResult {
@@ -91,15 +118,16 @@ struct TwoViewResult {
   int estimator_inliers = 0;
   std::optional<MeasuredGeometry> geometry;  // empty exactly when failure != none
   MeasurementFailure failure = MeasurementFailure::none;
-  // Degenerate pairs: the pure rotation that fits their confident matches best (too few of
-  // them for the stationary test), the heuristics' evidence (inlier_indices into the confident
-  // matches). Empty otherwise.
+  // Degenerate and implausible pairs: the pure rotation that fits their confident matches best (too
+  // few of them for the stationary test), the heuristics' evidence (inlier_indices into the
+  // confident matches). Empty otherwise.
   std::optional<PureRotationFit> pure_rotation;
 };
 
 // Undistorts the matches with the camera (when it has distortion), tests for a pure rotation,
 // else estimates E from the confident matches, recovers R and the direction of t and polishes
-// them. Validates the options first.
+// them, and, where the camera's mount is known, weighs the planar-motion seed against them.
+// Validates the options first.
 TwoViewResult estimate_two_view(const std::vector<Match>& matches, const Camera& camera,
                                 const TwoViewOptions& options);
 
