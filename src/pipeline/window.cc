@@ -46,11 +46,25 @@ void HeuristicStage::process(FrameWindow& window, const Camera&) const {
   }
   PairReport& pair = pairs.back().report;
   pair.pose = decide_unmeasured(pair.two_view, pair.dt, recent, options_);
+  // The pair before, where a turn was continued across it, now that this one shows the turn
+  // going on (not across a gap: a car's turn over tens of seconds is no constant rate).
+  if (options_.no_overlap.policy == NoOverlapPolicy::paper || recent.empty()) return;
+  PairReport& previous = pairs[pairs.size() - 2].report;
+  if (previous.pose.rule != NoOverlapRule::continued_turn || previous.gap) return;
+  recent.pop_back();
+  const std::optional<TurnInProgress> before = turn_in_progress(recent, options_.no_overlap);
+  const std::optional<PairPose> revised =
+      before ? interpolate_turn(previous.pose, previous.dt, *before,
+                                {pair.pose.pose.R, pair.dt, pair.pose.path, pair.pose.rule},
+                                options_.no_overlap)
+             : std::nullopt;
+  if (revised) previous.pose = *revised;
 }
 
 std::size_t HeuristicStage::window_frames() const {
   const NoOverlapOptions& no = options_.no_overlap;
-  return no.policy == NoOverlapPolicy::paper ? 2 : static_cast<std::size_t>(no.turn_pairs) + 2;
+  // The new pair, the one before it (a continued turn to revise) and the turn's pairs before.
+  return no.policy == NoOverlapPolicy::paper ? 2 : static_cast<std::size_t>(no.turn_pairs) + 3;
 }
 
 }  // namespace matchloc

@@ -93,13 +93,16 @@ class PairStage {
 
 // The heuristics as the first stage: the measured geometry with its magnitude, or where
 // nothing was measured the pose its evidence points to, from the pairs before it in the window
-// (decide_unmeasured in pose/heuristics.h; the paper's pi under NoOverlapPolicy::paper).
+// (decide_unmeasured in pose/heuristics.h; the paper's pi under NoOverlapPolicy::paper); and
+// a turn continued across the pair before, revised from the rates on both sides of it
+// (interpolate_turn).
 class HeuristicStage final : public PairStage {
  public:
   explicit HeuristicStage(const HeuristicOptions& options);
   std::string name() const override { return "heuristics"; }
   void process(FrameWindow& window, const Camera& camera) const override;
-  // The frames the window must hold for the evidence: the new pair and the turn's pairs.
+  // The frames the window must hold for the evidence: the new pair, the one before it and
+  // the turn's pairs.
   std::size_t window_frames() const;
 
  private:

@@ -15,7 +15,8 @@ constexpr const char* kScaleOriginNames[] = {
     "const", "speed", "ground", "carried", "recent_speed", "sequence_speed", "weak_ground"};
 constexpr const char* kPathNames[] = {"essential", "stationary", "no_overlap", "degenerate"};
 constexpr const char* kPolicyNames[] = {"pi", "evidence"};
-constexpr const char* kRuleNames[] = {"none", "pi", "pure_rotation", "continued_turn", "straight"};
+constexpr const char* kRuleNames[] = {
+    "none", "pi", "pure_rotation", "continued_turn", "interpolated_turn", "straight"};
 
 constexpr double kDegree = kPi / 180.0;
 
@@ -31,7 +32,8 @@ Pose ahead(const Eigen::Matrix3d& R, double length, const Eigen::Vector3d& headi
 // from such evidence (not the paper's pi or the straight guess, which nothing measured).
 bool rotation_is_evidence(const RecentPair& pair) {
   return pair.path == PosePath::essential || pair.path == PosePath::stationary ||
-         pair.rule == NoOverlapRule::pure_rotation || pair.rule == NoOverlapRule::continued_turn;
+         pair.rule == NoOverlapRule::pure_rotation || pair.rule == NoOverlapRule::continued_turn ||
+         pair.rule == NoOverlapRule::interpolated_turn;
 }
 
 }  // namespace
@@ -176,6 +178,26 @@ PairPose decide_unmeasured(const TwoViewResult& measured, double dt,
     result.rule = NoOverlapRule::straight;
     result.pose = ahead(Eigen::Matrix3d::Identity(), magnitude, no.heading);
   }
+  return result;
+}
+
+std::optional<PairPose> interpolate_turn(const PairPose& continued, double dt,
+                                         const TurnInProgress& before, const RecentPair& after,
+                                         const NoOverlapOptions& options) {
+  if (continued.rule != NoOverlapRule::continued_turn || !rotation_is_evidence(after) ||
+      after.rule != NoOverlapRule::none || !(after.dt > 0) || !(dt > 0))
+    return std::nullopt;
+  const Eigen::AngleAxisd turn(after.R);
+  const Eigen::Vector3d rate = turn.angle() * turn.axis() / after.dt;
+  if (!(rate.norm() >= options.min_turn_rate_deg_s * kDegree) || !(before.rate.norm() > 0))
+    return std::nullopt;
+  const double min_cos = std::cos(options.max_axis_deviation_deg * kDegree);
+  if (rate.normalized().dot(before.rate.normalized()) < min_cos) return std::nullopt;
+  const Eigen::Vector3d mean = (before.rate + rate) / 2;
+  PairPose result = continued;
+  result.rule = NoOverlapRule::interpolated_turn;
+  result.pose = ahead(rotation_about(mean.normalized(), std::min(mean.norm() * dt, kPi)),
+                      continued.pose.t.norm(), options.heading);
   return result;
 }
 

@@ -61,8 +61,12 @@ std::string to_string(NoOverlapPolicy policy);
 //       of its pairs' intervals at most. On the synthetic seeds and demos 1-5 it brought 4 of 7
 //       such pairs closer than no rotation would and 3 further (turns that reversed within the
 //       pair: the synthetic u-turn swings out first); R_r improved slightly on the whole;
+//   interpolated_turn: a continued turn once the pair after it has measured the turn going on
+//       (about the same axis, the same way): the mean of the rates before and after it over the
+//       pair's whole dt. Demo seed 1's turn sped up from 23 to 55 degrees/s across a pair that
+//       no match survived (72.5 degrees; continued: 15.4; interpolated: 55.6);
 //   straight: no overlap and no turn in progress: no rotation (see decide_unmeasured).
-enum class NoOverlapRule { none, pi, pure_rotation, continued_turn, straight };
+enum class NoOverlapRule { none, pi, pure_rotation, continued_turn, interpolated_turn, straight };
 std::string to_string(NoOverlapRule rule);
 
 // The no-overlap heuristic: a rotation of `angle` about this camera axis (camera y for a
@@ -159,5 +163,14 @@ std::optional<TurnInProgress> turn_in_progress(const std::vector<RecentPair>& re
 // straight on.
 PairPose decide_unmeasured(const TwoViewResult& measured, double dt,
                            const std::vector<RecentPair>& recent, const HeuristicOptions& options);
+
+// A continued turn (`continued`, dt seconds, its turn `before`) revised once the pair after it
+// (`after`) is known: where `after` measured a turn about an axis within max_axis_deviation_deg
+// of the turn before, the same way, at least min_turn_rate_deg_s, the pose turns at the mean of
+// both rates over all of dt (at most pi), its translation as long as before along `heading`;
+// rule interpolated_turn. Empty otherwise: the continued turn stands.
+std::optional<PairPose> interpolate_turn(const PairPose& continued, double dt,
+                                         const TurnInProgress& before, const RecentPair& after,
+                                         const NoOverlapOptions& options);
 
 }  // namespace matchloc

@@ -108,7 +108,7 @@ TEST(HeuristicStage, ContinuesTheTurnOfThePairsBeforeTheNewOneInTheWindow) {
   HeuristicOptions options;
   options.no_overlap.turn_pairs = 2;
   const HeuristicStage stage(options);
-  ASSERT_EQ(stage.window_frames(), 4u);  // the new pair and the two of the turn
+  ASSERT_EQ(stage.window_frames(), 5u);  // the new pair, the one before, the two of the turn
   FrameWindow window(stage.window_frames());
   window.start(frame(0));
   window.push(frame(1), measured_turn(0, 0));
@@ -132,6 +132,53 @@ TEST(HeuristicStage, ContinuesTheTurnOfThePairsBeforeTheNewOneInTheWindow) {
   paper.process(window, camera);
   EXPECT_EQ(posed.rule, NoOverlapRule::pi);
   EXPECT_NEAR(rotation_angle(posed.pose.R), kPi, 1e-9);
+}
+
+// A pair of dt seconds that nothing measured, and one whose two-view estimate measured a turn
+// of `degrees` about camera y in 1 s: the heuristics decide both.
+WindowPair unmeasured(std::size_t from, double dt, bool gap) {
+  WindowPair p = pair(from);
+  p.report.dt = dt;
+  p.report.gap = gap;
+  p.report.two_view.failure = MeasurementFailure::no_overlap;
+  return p;
+}
+
+WindowPair measuring_turn(std::size_t from, double degrees) {
+  WindowPair p = pair(from);
+  p.report.dt = 1.0;
+  p.report.two_view.geometry = MeasuredGeometry{};
+  p.report.two_view.geometry->R = rotation_about(Eigen::Vector3d::UnitY(), degrees * kPi / 180);
+  p.report.two_view.geometry->direction = Eigen::Vector3d::UnitZ();
+  return p;
+}
+
+// The turn continued across a pair that nothing measured is revised when the pair after it
+// measures the turn going on: the mean of the rates before and after, over its whole dt; not
+// across a gap.
+TEST(HeuristicStage, RevisesAContinuedTurnFromThePairAfterIt) {
+  const HeuristicStage stage{HeuristicOptions{}};
+  const Camera camera;
+  for (const bool gap : {false, true}) {
+    FrameWindow window(stage.window_frames());
+    window.start(frame(0));
+    window.push(frame(1), measured_turn(0, 10));
+    window.push(frame(2), unmeasured(1, gap ? 30.0 : 2.0, gap));
+    stage.process(window, camera);
+    EXPECT_EQ(window.pairs().back().report.pose.rule, NoOverlapRule::continued_turn);
+    EXPECT_NEAR(rotation_angle(window.pairs().back().report.pose.pose.R), 10 * kPi / 180, 1e-9);
+    window.push(frame(3), measuring_turn(2, 30));
+    stage.process(window, camera);
+    EXPECT_EQ(window.pairs().back().report.pose.rule, NoOverlapRule::none);
+    const PairPose& revised = window.pairs()[1].report.pose;
+    if (gap) {
+      EXPECT_EQ(revised.rule, NoOverlapRule::continued_turn);
+      EXPECT_NEAR(rotation_angle(revised.pose.R), 10 * kPi / 180, 1e-9);
+    } else {
+      EXPECT_EQ(revised.rule, NoOverlapRule::interpolated_turn);
+      EXPECT_NEAR(rotation_angle(revised.pose.R), 40 * kPi / 180, 1e-9);  // (10 + 30) / 2 x 2 s
+    }
+  }
 }
 
 }  // namespace

@@ -99,6 +99,40 @@ TEST(NoOverlapRules, OverAGapTheTurnGoesOnForOnePairsInterval) {
   EXPECT_NEAR(rotation_angle(posed.pose.R), 30 * kDeg, 1e-9);
 }
 
+TEST(NoOverlapRules, AContinuedTurnTakesTheMeanOfTheRatesOnBothSides) {
+  // 20 degrees/s before, a pair of 1.4 s that nothing measured, 50 degrees/s measured after.
+  const std::vector<RecentPair> recent = {turning(20, 1)};
+  const PairPose continued = decide_unmeasured(no_overlap(), 1.4, recent, HeuristicOptions{});
+  ASSERT_EQ(continued.rule, NoOverlapRule::continued_turn);
+  const NoOverlapOptions options;
+  const std::optional<TurnInProgress> before = turn_in_progress(recent, options);
+  ASSERT_TRUE(before);
+  const std::optional<PairPose> revised =
+      interpolate_turn(continued, 1.4, *before, turning(50, 1), options);
+  ASSERT_TRUE(revised);
+  EXPECT_EQ(revised->rule, NoOverlapRule::interpolated_turn);
+  EXPECT_EQ(revised->path, PosePath::no_overlap);
+  // 35 degrees/s over all of its 1.4 s, where the continued turn stopped after 1 s (20).
+  EXPECT_NEAR(rotation_angle(continued.pose.R), 20 * kDeg, 1e-9);
+  EXPECT_LT(rotation_error(revised->pose.R, rotation_about(Eigen::Vector3d::UnitY(), 49 * kDeg)),
+            1e-9);
+  EXPECT_NEAR((revised->pose.inverse().t - Eigen::Vector3d(0, 0, 10)).norm(), 0, 1e-9);
+  // A turn the other way after it, a pitch, a straight pair or one that itself measured
+  // nothing leave the continued turn as it was.
+  EXPECT_FALSE(interpolate_turn(continued, 1.4, *before, turning(-50, 1), options));
+  EXPECT_FALSE(
+      interpolate_turn(continued, 1.4, *before, turning(50, 1, Eigen::Vector3d::UnitX()), options));
+  EXPECT_FALSE(interpolate_turn(continued, 1.4, *before, turning(0.5, 1), options));
+  RecentPair guessed = turning(50, 1);
+  guessed.path = PosePath::no_overlap;
+  guessed.rule = NoOverlapRule::continued_turn;
+  EXPECT_FALSE(interpolate_turn(continued, 1.4, *before, guessed, options));
+  // Only a continued turn is revised.
+  PairPose straight = continued;
+  straight.rule = NoOverlapRule::straight;
+  EXPECT_FALSE(interpolate_turn(straight, 1.4, *before, turning(50, 1), options));
+}
+
 TEST(NoOverlapRules, StraightDrivingThenNoOverlapKeepsTheHeading) {
   const std::vector<RecentPair> recent = {turning(0.5, 1), turning(-0.3, 1)};
   const PairPose posed = decide_unmeasured(no_overlap(), 1.0, recent, HeuristicOptions{});
@@ -161,6 +195,7 @@ TEST(NoOverlapRules, NamesAndOptionsOutOfRange) {
   EXPECT_EQ(to_string(NoOverlapRule::pi), "pi");
   EXPECT_EQ(to_string(NoOverlapRule::pure_rotation), "pure_rotation");
   EXPECT_EQ(to_string(NoOverlapRule::continued_turn), "continued_turn");
+  EXPECT_EQ(to_string(NoOverlapRule::interpolated_turn), "interpolated_turn");
   EXPECT_EQ(to_string(NoOverlapRule::straight), "straight");
   for (const std::string name : {"pi", "evidence"})
     EXPECT_EQ(to_string(parse_no_overlap_policy(name)), name);
