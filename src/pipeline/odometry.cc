@@ -224,11 +224,11 @@ Pose OdometryStream::add(cv::Mat gray, double timestamp, std::size_t index, doub
   pair.matches = matcher_.match(*previous.features, *features);
   report.timings.match_ms = ms_since(start);
   start = Clock::now();
-  // A car's path over a gap is no circular arc: the plausibility of a measured motion is
-  // judged over one frame interval only (demo seed 4's 45 s gap turned by 90 degrees and
+  // A car's path over a gap is no circular arc: the deviation from one is judged over one frame
+  // interval only (a car drives forwards across a gap too) (demo seed 4's 45 s gap turned by 90 degrees and
   // measured 82 with 14 inliers, far from the arc).
   TwoViewOptions two_view = options_.two_view;
-  if (report.gap) two_view.planar.plausible_inliers = 0;
+  if (report.gap) two_view.planar.max_deviation_deg = 90;
   report.two_view = estimate_two_view(pair.matches, camera_, two_view);
   report.timings.estimate_ms = ms_since(start);
 

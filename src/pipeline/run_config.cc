@@ -121,7 +121,8 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
           {"seed_deviation_deg", tv.planar.seed_deviation_deg},
           {"min_inlier_ratio", tv.planar.min_inlier_ratio},
           {"plausible_inliers", tv.planar.plausible_inliers},
-          {"max_deviation_deg", tv.planar.max_deviation_deg}}},
+          {"max_deviation_deg", tv.planar.max_deviation_deg},
+          {"max_forward_turn_deg", tv.planar.max_forward_turn_deg}}},
         {"min_confidence", tv.min_confidence},
         {"min_confident_matches", tv.min_confident_matches},
         {"min_inliers", tv.min_inliers}}},
@@ -280,6 +281,7 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
   planar.read("min_inlier_ratio", tv.planar.min_inlier_ratio);
   planar.read("plausible_inliers", tv.planar.plausible_inliers);
   planar.read("max_deviation_deg", tv.planar.max_deviation_deg);
+  planar.read("max_forward_turn_deg", tv.planar.max_forward_turn_deg);
   planar.finish();
   two_view.read("min_confidence", tv.min_confidence);
   two_view.read("min_confident_matches", tv.min_confident_matches);

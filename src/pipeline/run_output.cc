@@ -87,7 +87,8 @@ json pair_json(const io::Sequence& sequence, const PairReport& pair,
                 {"direction", {g.direction.x(), g.direction.y(), g.direction.z()}},
                 {"inliers", g.inliers.size()},
                 {"cost", g.cost},
-                {"seed", g.planar_seed ? "planar" : "five_point"}};
+                {"seed", g.planar_seed ? "planar" : "five_point"},
+                {"turned_forwards", g.turned_forwards}};
   }
   json scale = json::object();
   if (pair.ground) {

@@ -93,8 +93,8 @@ std::optional<PlanarMotionFit> fit_planar_motion(const Rays& rays, const Eigen::
   return best;
 }
 
-double circular_motion_deviation(const RelativePose& pose, const Eigen::Vector3d& down,
-                                 const Eigen::Vector3d& heading) {
+double chord_cosine(const RelativePose& pose, const Eigen::Vector3d& down,
+                    const Eigen::Vector3d& heading) {
   const Eigen::Vector3d centre = -(pose.R.transpose() * pose.t);  // of camera b, in a
   const Eigen::Vector3d normal = down.normalized();
   const Eigen::Vector3d forward = heading - normal * normal.dot(heading);
@@ -102,7 +102,14 @@ double circular_motion_deviation(const RelativePose& pose, const Eigen::Vector3d
   const Eigen::AngleAxisd turn(pose.R.transpose());  // camera b's orientation in a
   const double yaw = turn.angle() * turn.axis().dot(normal);
   const Eigen::Vector3d chord = Eigen::AngleAxisd(yaw / 2, normal) * forward.normalized();
-  return std::acos(std::clamp(std::abs(centre.normalized().dot(chord)), 0.0, 1.0));
+  return std::clamp(centre.normalized().dot(chord), -1.0, 1.0);
+}
+
+double circular_motion_deviation(const RelativePose& pose, const Eigen::Vector3d& down,
+                                 const Eigen::Vector3d& heading) {
+  const Eigen::Vector3d forward = heading - down.normalized() * down.normalized().dot(heading);
+  if (!(pose.t.norm() > 0) || !(forward.norm() > 0)) return 0;
+  return std::acos(std::abs(chord_cosine(pose, down, heading)));
 }
 
 }  // namespace matchloc

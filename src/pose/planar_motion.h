@@ -35,4 +35,9 @@ std::optional<PlanarMotionFit> fit_planar_motion(const Rays& rays, const Eigen::
 double circular_motion_deviation(const RelativePose& pose, const Eigen::Vector3d& down,
                                  const Eigen::Vector3d& heading);
 
+// The cosine of the angle between camera b's centre, seen from a, and that chord, forwards:
+// negative where the pose moves the car backwards. Zero where the pose does not move it.
+double chord_cosine(const RelativePose& pose, const Eigen::Vector3d& down,
+                    const Eigen::Vector3d& heading);
+
 }  // namespace matchloc

@@ -1,5 +1,6 @@
 #include "pose/two_view.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
@@ -298,7 +299,8 @@ void PlanarSeedOptions::validate() const {
   if (plausible_inliers < 0)
     throw InputError("planar seed options", "the plausible inlier count must not be negative");
   if (!(max_deviation_deg >= 0 && max_deviation_deg <= 90) ||
-      !(seed_deviation_deg >= 0 && seed_deviation_deg <= 90))
+      !(seed_deviation_deg >= 0 && seed_deviation_deg <= 90) ||
+      !(max_forward_turn_deg >= 0 && max_forward_turn_deg <= 180))
     throw InputError("planar seed options", "the deviations must be in [0, 90] degrees");
 }
 
@@ -371,12 +373,18 @@ TwoViewResult estimate_two_view(const std::vector<Match>& matches, const Camera&
   const PlanarSeedOptions& planar = options.planar;
   result.geometry = weigh_planar_seed(std::move(*result.geometry), pose, rays, index, *camera.mount,
                                       options, threshold);
-  const MeasuredGeometry& g = *result.geometry;
-  const double deviation =
-      circular_motion_deviation({g.R, g.direction}, camera.mount->down, planar.heading);
-  if (static_cast<int>(g.inliers.size()) < planar.plausible_inliers &&
-      deviation > planar.max_deviation_deg * kPi / 180)
+  MeasuredGeometry& g = *result.geometry;
+  if (static_cast<int>(g.inliers.size()) >= planar.plausible_inliers) return result;
+  const RelativePose measured{g.R, g.direction};
+  if (circular_motion_deviation(measured, camera.mount->down, planar.heading) >
+      planar.max_deviation_deg * kPi / 180)
     return fail(MeasurementFailure::implausible);
+  if (chord_cosine(measured, camera.mount->down, planar.heading) < 0 &&
+      Eigen::AngleAxisd(g.R).angle() <= planar.max_forward_turn_deg * kPi / 180) {
+    g.direction = -g.direction;
+    g.E = -g.E;
+    g.turned_forwards = true;
+  }
   return result;
 }
 

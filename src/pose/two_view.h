@@ -68,6 +68,11 @@ struct StationaryOptions {
 // max_deviation_deg from circular motion (a car sliding sideways, or reversing through a
 // turn) is implausible: nothing is measured, and the heuristics decide the pair. On demo seed
 // 1 such a pose came from 10 inliers of 46 matches on a 72 degree turn that no match survived.
+// A plausible pose on fewer than plausible_inliers inliers that moves the car backwards while
+// turning by at most max_forward_turn_deg is turned forwards: the sign of t, which the
+// cheirality of a few far points decides, is the weakest part of such a measurement (demo seed
+// 1's 10.8 s gap, 132 m forwards, measured 14 inliers and went backwards). Over a gap with a
+// large turn the chord says little (a 45 s gap turning by 90 degrees came out worse turned).
 struct PlanarSeedOptions {
   bool enabled = true;
   Eigen::Vector3d heading = Eigen::Vector3d::UnitZ();
@@ -76,6 +81,7 @@ struct PlanarSeedOptions {
   double min_inlier_ratio = 0.75;
   int plausible_inliers = 20;
   double max_deviation_deg = 45;
+  double max_forward_turn_deg = 30;
   void validate() const;
 };
 
@@ -103,6 +109,7 @@ struct MeasuredGeometry {
   std::vector<int> inliers;  // indices into the matches given, after the polish
   double cost = 0;           // the polish's final robust cost on those inliers (normalised units)
   bool planar_seed = false;  // the pose grew from the planar-motion fit (PlanarSeedOptions)
+  bool turned_forwards = false;  // t's sign reversed to drive forwards (PlanarSeedOptions)
 };
 
 // Why nothing was measured: too few confident matches (no_overlap), enough of them but no

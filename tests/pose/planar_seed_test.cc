@@ -95,6 +95,24 @@ TEST(PlanarSeed, ADrivingTurnKeepsItsMeasurement) {
   EXPECT_GT(result.geometry->direction.dot(b_from_a.t.normalized()), std::cos(1e-3));
 }
 
+TEST(PlanarSeed, AFewInliersThatDriveBackwardsAreTurnedForwards) {
+  const Camera camera = mounted(testing::kitti_camera());
+  Pose backwards;  // 2 m back, turning by 1 degree
+  backwards.R = Eigen::AngleAxisd(kPi / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  backwards.t = -(backwards.R * Eigen::Vector3d(0, 0, -2));
+  TwoViewOptions options;
+  options.min_confident_matches = 10;
+  const TwoViewResult few = estimate_two_view(project(camera, backwards, 15, 4), camera, options);
+  ASSERT_TRUE(few.geometry);
+  EXPECT_TRUE(few.geometry->turned_forwards);
+  EXPECT_LT(few.geometry->direction.dot(backwards.t.normalized()), -std::cos(1e-3));
+  // Many inliers: the car did reverse.
+  const TwoViewResult many = estimate_two_view(project(camera, backwards, 60, 5), camera, options);
+  ASSERT_TRUE(many.geometry);
+  EXPECT_FALSE(many.geometry->turned_forwards);
+  EXPECT_GT(many.geometry->direction.dot(backwards.t.normalized()), std::cos(1e-3));
+}
+
 TEST(PlanarSeed, RejectsOptionsOutOfRange) {
   TwoViewOptions options;
   options.planar.min_inlier_ratio = 1.5;
