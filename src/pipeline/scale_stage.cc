@@ -92,6 +92,8 @@ void ScaleOptions::validate() const {
       !(weak_ground_sigma > 0) || !(assumed_sigma > 0) || !(prior_sigma > 0))
     throw InputError("scale options", "the sigmas must be positive");
   if (!(max_speed_change > 1)) throw InputError("scale.max_speed_change", "must be above 1");
+  if (!(max_assumed_gap_s >= 0))
+    throw InputError("scale.max_assumed_gap_s", "must not be negative");
   if (window_frames < 3) throw InputError("scale.window_frames", "must be at least 3");
 }
 
@@ -197,13 +199,17 @@ void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& o
   std::vector<ChainPair> rest;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     PairReport& r = pairs[k];
-    // Measured directions only, and no gaps: over a gap the vehicle may have stopped or turned,
-    // and a length along a direction that is only assumed errs by more the longer it is.
-    if (lengths[k] || r.pose.path != PosePath::essential || r.gap ||
+    // Measured directions only, and no long gaps: over one the vehicle may have stopped or
+    // turned, and a length along a direction that is only assumed errs by more the longer it is
+    // (ScaleOptions::max_assumed_gap_s).
+    const bool assumed_gap = r.gap && r.dt <= options.max_assumed_gap_s;
+    if (lengths[k] || r.pose.path != PosePath::essential || (r.gap && !assumed_gap) ||
         r.pose.scale_origin == ScaleOrigin::speed)
       continue;
     ChainPair link = chain[k];
-    if (rest.empty() || unreached.back() != &pairs[k - 1]) link.ratio.reset();  // a new run
+    // A new run; a gap is one of its own.
+    if (rest.empty() || unreached.back() != &pairs[k - 1] || r.gap || pairs[k - 1].gap)
+      link.ratio.reset();
     if (median_speed && r.dt > 0 && std::isfinite(r.dt))
       link.absolute = ChainMeasurement{*median_speed * r.dt, options.assumed_sigma};
     if (weak_ground(r) && r.ground->scale > 0) {

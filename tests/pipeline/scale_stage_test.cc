@@ -104,6 +104,29 @@ TEST(SequenceScales, NoSpeedIsAssumedAcrossAGap) {
   }
 }
 
+// A measured gap of 12 s that no ground plane reaches takes the median speed of the rest, 4 m/s,
+// times its interval; one of 30 s keeps the fallback.
+TEST(SequenceScales, AShortMeasuredGapTakesTheMedianSpeed) {
+  std::vector<PairReport> pairs;
+  for (std::size_t k = 0; k < 6; ++k) pairs.push_back(measured_pair(k));
+  for (std::size_t k = 0; k < 3; ++k) see_ground(pairs[k], 4.0);
+  pairs[3].dt = 12.0;
+  pairs[3].gap = true;
+  pairs[5].dt = 30.0;
+  pairs[5].gap = true;
+  solve_sequence_scales(pairs, ScaleOptions{});
+  EXPECT_NEAR(pairs[3].pose.pose.t.norm(), 48.0, 1e-6);
+  EXPECT_EQ(pairs[3].pose.scale_origin, ScaleOrigin::sequence_speed);
+  EXPECT_EQ(pairs[5].pose.scale_origin, ScaleOrigin::constant);
+  EXPECT_DOUBLE_EQ(pairs[5].pose.pose.t.norm(), 10.0);
+  ScaleOptions none;
+  none.max_assumed_gap_s = 0;
+  pairs[3].pose.pose.t = Eigen::Vector3d(0, 0, -10);
+  pairs[3].pose.scale_origin = ScaleOrigin::constant;
+  solve_sequence_scales(pairs, none);
+  EXPECT_EQ(pairs[3].pose.scale_origin, ScaleOrigin::constant);
+}
+
 // Weak road planes (a few points each) give a sequence that no confident plane reaches its
 // lengths, 5 m a pair and not the constant's 10; beside a confident plane they barely count.
 TEST(SequenceScales, WeakGroundPlanesStandInWhereNoConfidentOneReaches) {
