@@ -307,7 +307,8 @@ void write_trajectory_plot(const std::string& png_path, const Trajectory& estima
     (rotation ? rotations : lengths) = true;
   }
   if (rotations)
-    legend.push_back({"nothing measured: rotation by a rule", rotation_mark_colour, LegendEntry::cross});
+    legend.push_back(
+        {"nothing measured: rotation by a rule", rotation_mark_colour, LegendEntry::cross});
   if (lengths) legend.push_back({"assumed length", length_mark_colour, LegendEntry::dot});
   // Start markers last, so that no line hides them.
   if (!reference.empty())

@@ -225,8 +225,8 @@ Pose OdometryStream::add(cv::Mat gray, double timestamp, std::size_t index, doub
   report.timings.match_ms = ms_since(start);
   start = Clock::now();
   // A car's path over a gap is no circular arc: the deviation from one is judged over one frame
-  // interval only (a car drives forwards across a gap too) (demo seed 4's 45 s gap turned by 90 degrees and
-  // measured 82 with 14 inliers, far from the arc).
+  // interval only (synthetic seed 1004's 45 s gap turned by 90 degrees and measured 82 on 14
+  // inliers, far from the arc), but a car drives forwards across a gap too.
   TwoViewOptions two_view = options_.two_view;
   if (report.gap) two_view.planar.max_deviation_deg = 90;
   report.two_view = estimate_two_view(pair.matches, camera_, two_view);

@@ -38,7 +38,7 @@ struct ScaleOptions {
   // median speed times its interval (no ratio ties it to its neighbours): a car unseen for a few
   // seconds most likely kept going. Longer gaps keep the fallback: on synthetic seeds 1000-1004
   // and demos 1-5 every measured gap up to 20 s came closer (demo seed 1's 10.8 s: 10 -> 101 m,
-  // truth 132), while of those of 27-45 s two were 4 and 2.3 times too long (the car slowed).
+  // truth 132), while of those of 27-45 s three were 1.8-4.4 times too long (the car slowed).
   double max_assumed_gap_s = 20;
   std::size_t window_frames = 8;  // the window the automatic source solves over, at least 3
   void validate() const;
