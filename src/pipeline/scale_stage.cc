@@ -157,8 +157,10 @@ void ScaleStage::process(FrameWindow& window, const Camera& camera) const {
   if (report.pose.scale_origin != ScaleOrigin::constant &&
       report.pose.scale_origin != ScaleOrigin::speed)
     return;
-  // Nothing reaches the new pair: the previous pair's metric speed times its interval.
-  if (!previous) return;
+  // Nothing reaches the new pair: the previous pair's metric speed times its interval, where that
+  // interval is no long gap (max_assumed_gap_s: synthetic seed 1004's 57 s gap took 628 m of 188
+  // after a pair at 11 m/s, the car having stopped and turned in it).
+  if (!previous || (report.gap && !(report.dt <= options_.max_assumed_gap_s))) return;
   const PairReport& before = previous->report;
   if (!is_measured_metric(before.pose.scale_origin) &&
       before.pose.scale_origin != ScaleOrigin::recent_speed)

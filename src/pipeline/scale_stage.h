@@ -4,8 +4,8 @@
 // window are solved together (ba/scale_chain.h) from the ground planes they see confidently and
 // the ratios that the points shared by consecutive pairs give (ba/carried_scale.h), the oldest
 // pair's earlier estimate held as a prior; a new pair that no ground plane reaches takes the
-// previous pair's metric speed times its interval. Everything else keeps the heuristics'
-// fallback.
+// previous pair's metric speed times its interval (not over a gap longer than
+// ScaleOptions::max_assumed_gap_s). Everything else keeps the heuristics' fallback.
 #pragma once
 
 #include <optional>
@@ -35,8 +35,9 @@ struct ScaleOptions {
   // ground plane seen late also corrects pairs that left the window before it.
   bool whole_sequence = true;
   // There, a measured gap pair no ground plane reaches, at most this long, takes the sequence's
-  // median speed times its interval (no ratio ties it to its neighbours): a car unseen for a few
-  // seconds most likely kept going. Longer gaps keep the fallback: on synthetic seeds 1000-1004
+  // median speed times its interval (no ratio ties it to its neighbours), as in the window it
+  // takes the recent speed: a car unseen for a few seconds most likely kept going. Longer gaps
+  // keep the fallback, in the window too: on synthetic seeds 1000-1004
   // and demos 1-5 every measured gap up to 20 s came closer (demo seed 1's 10.8 s: 10 -> 101 m,
   // truth 132), while of those of 27-45 s three were 1.8-4.4 times too long (the car slowed).
   double max_assumed_gap_s = 20;

@@ -147,24 +147,60 @@ TEST(SequenceScales, WeakGroundPlanesStandInWhereNoConfidentOneReaches) {
   EXPECT_EQ(pairs[3].pose.scale_origin, ScaleOrigin::ground);
 }
 
-// A stage after the scale (the refiner) may leave a pair a length of zero: the scale stage of the
-// frames after it, which holds the window's oldest length as a prior, goes on (it threw an
-// internal error once, on a synthetic sequence refined by a model).
-TEST(ScaleStage, AZeroLengthLeftByALaterStageIsNoPrior) {
+// A window of two pairs 0 -> 1 -> 2 that see no road, as `edit` leaves them, after which the
+// automatic scale stage has processed the newer one.
+template <typename Edit>
+FrameWindow processed_window(Edit edit) {
   FrameWindow window(3);
   window.start({0, 0.0, {}, nullptr});
   for (std::size_t k = 0; k < 2; ++k) {
     WindowPair pair;
     pair.report = measured_pair(k);
     pair.report.pose.path = PosePath::no_overlap;  // nothing to fit a road to
-    pair.report.pose.scale_origin = ScaleOrigin::ground;
-    if (k == 0) pair.report.pose.pose.t.setZero();  // as the refiner left it
+    edit(k, pair.report);
     window.push({k + 1, static_cast<double>(k + 1), {}, nullptr}, std::move(pair));
   }
   const ScaleStage stage(ScaleSource::automatic, CameraMount{1.5, Eigen::Vector3d::UnitY()},
                          ScaleOptions{});
-  EXPECT_NO_THROW(stage.process(window, Camera{}));
+  stage.process(window, Camera{});
+  return window;
+}
+
+// A stage after the scale (the refiner) may leave a pair a length of zero: the scale stage of the
+// frames after it, which holds the window's oldest length as a prior, goes on (it threw an
+// internal error once, on a synthetic sequence refined by a model).
+TEST(ScaleStage, AZeroLengthLeftByALaterStageIsNoPrior) {
+  const auto leave_zero = [](std::size_t k, PairReport& pair) {
+    pair.pose.scale_origin = ScaleOrigin::ground;
+    if (k == 0) pair.pose.pose.t.setZero();  // as the refiner left it
+  };
+  FrameWindow window(3);
+  EXPECT_NO_THROW(window = processed_window(leave_zero));
   EXPECT_EQ(window.pairs().front().report.pose.pose.t.norm(), 0.0);
+}
+
+// In the window, a pair that nothing reaches takes the previous pair's metric speed (4 m/s) times
+// its interval, unless it is a gap longer than max_assumed_gap_s: then it keeps the fallback.
+TEST(ScaleStage, TheRecentSpeedIsNotCarriedOverALongGap) {
+  for (const double gap_s : {12.0, 30.0}) {
+    const FrameWindow window = processed_window([gap_s](std::size_t k, PairReport& pair) {
+      if (k == 0) {
+        pair.pose.scale_origin = ScaleOrigin::ground;
+        pair.pose.pose.t = Eigen::Vector3d(0, 0, -4);
+      } else {
+        pair.dt = gap_s;
+        pair.gap = true;
+      }
+    });
+    const PairReport& gap = window.pairs().back().report;
+    if (gap_s <= ScaleOptions{}.max_assumed_gap_s) {
+      EXPECT_EQ(gap.pose.scale_origin, ScaleOrigin::recent_speed);
+      EXPECT_NEAR(gap.pose.pose.t.norm(), 4.0 * gap_s, 1e-9);
+    } else {
+      EXPECT_EQ(gap.pose.scale_origin, ScaleOrigin::constant) << gap_s << " s";
+      EXPECT_DOUBLE_EQ(gap.pose.pose.t.norm(), 10.0) << gap_s << " s";
+    }
+  }
 }
 
 }  // namespace
