@@ -4,6 +4,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 
 namespace matchloc {
@@ -52,6 +53,24 @@ Eigen::Array<bool, Eigen::Dynamic, 1> within(const RelativePose& pose, const Ray
   return sampson_distances(essential_matrix(pose), rays).abs() < threshold;
 }
 
+// Camera b's centre seen from a and the chord of circular motion, unit vectors in a; empty
+// where the pose does not move the camera or the heading is along the road's normal.
+struct ChordAndCentre {
+  Eigen::Vector3d chord, centre;
+};
+std::optional<ChordAndCentre> chord_and_centre(const RelativePose& pose,
+                                               const Eigen::Vector3d& down,
+                                               const Eigen::Vector3d& heading) {
+  const Eigen::Vector3d centre = -(pose.R.transpose() * pose.t);
+  const Eigen::Vector3d normal = down.normalized();
+  const Eigen::Vector3d forward = heading - normal * normal.dot(heading);
+  if (!(centre.norm() > 0) || !(forward.norm() > 0)) return std::nullopt;
+  const Eigen::AngleAxisd turn(pose.R.transpose());  // camera b's orientation in a
+  const double yaw = turn.angle() * turn.axis().dot(normal);
+  return ChordAndCentre{Eigen::AngleAxisd(yaw / 2, normal) * forward.normalized(),
+                        centre.normalized()};
+}
+
 }  // namespace
 
 std::optional<PlanarMotionFit> fit_planar_motion(const Rays& rays, const Eigen::Vector3d& down,
@@ -95,21 +114,14 @@ std::optional<PlanarMotionFit> fit_planar_motion(const Rays& rays, const Eigen::
 
 double chord_cosine(const RelativePose& pose, const Eigen::Vector3d& down,
                     const Eigen::Vector3d& heading) {
-  const Eigen::Vector3d centre = -(pose.R.transpose() * pose.t);  // of camera b, in a
-  const Eigen::Vector3d normal = down.normalized();
-  const Eigen::Vector3d forward = heading - normal * normal.dot(heading);
-  if (!(centre.norm() > 0) || !(forward.norm() > 0)) return 0;
-  const Eigen::AngleAxisd turn(pose.R.transpose());  // camera b's orientation in a
-  const double yaw = turn.angle() * turn.axis().dot(normal);
-  const Eigen::Vector3d chord = Eigen::AngleAxisd(yaw / 2, normal) * forward.normalized();
-  return std::clamp(centre.normalized().dot(chord), -1.0, 1.0);
+  const std::optional<ChordAndCentre> c = chord_and_centre(pose, down, heading);
+  return c ? std::clamp(c->centre.dot(c->chord), -1.0, 1.0) : 0.0;
 }
 
 double circular_motion_deviation(const RelativePose& pose, const Eigen::Vector3d& down,
                                  const Eigen::Vector3d& heading) {
-  const Eigen::Vector3d forward = heading - down.normalized() * down.normalized().dot(heading);
-  if (!(pose.t.norm() > 0) || !(forward.norm() > 0)) return 0;
-  return std::acos(std::abs(chord_cosine(pose, down, heading)));
+  const std::optional<ChordAndCentre> c = chord_and_centre(pose, down, heading);
+  return c ? std::acos(std::min(std::abs(c->centre.dot(c->chord)), 1.0)) : 0.0;
 }
 
 }  // namespace matchloc
