@@ -224,12 +224,8 @@ Pose OdometryStream::add(cv::Mat gray, double timestamp, std::size_t index, doub
   pair.matches = matcher_.match(*previous.features, *features);
   report.timings.match_ms = ms_since(start);
   start = Clock::now();
-  // A car's path over a gap is no circular arc: the deviation from one is judged over one frame
-  // interval only (synthetic seed 1004's 45 s gap turned by 90 degrees and measured 82 on 14
-  // inliers, far from the arc), but a car drives forwards across a gap too.
-  TwoViewOptions two_view = options_.two_view;
-  if (report.gap) two_view.planar.max_deviation_deg = 90;
-  report.two_view = estimate_two_view(pair.matches, camera_, two_view);
+  report.two_view = estimate_two_view(pair.matches, camera_, options_.two_view,
+                                      report.gap ? PairSpan::gap : PairSpan::interval);
   report.timings.estimate_ms = ms_since(start);
 
   if (options_.bundle.mode == BundleMode::full) sequence_matches_.push_back(pair.matches);

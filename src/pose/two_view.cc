@@ -299,9 +299,10 @@ void PlanarSeedOptions::validate() const {
   if (plausible_inliers < 0)
     throw InputError("planar seed options", "the plausible inlier count must not be negative");
   if (!(max_deviation_deg >= 0 && max_deviation_deg <= 90) ||
-      !(seed_deviation_deg >= 0 && seed_deviation_deg <= 90) ||
-      !(max_forward_turn_deg >= 0 && max_forward_turn_deg <= 180))
+      !(seed_deviation_deg >= 0 && seed_deviation_deg <= 90))
     throw InputError("planar seed options", "the deviations must be in [0, 90] degrees");
+  if (!(max_forward_turn_deg >= 0 && max_forward_turn_deg <= 180))
+    throw InputError("planar seed options", "the forward turn must be in [0, 180] degrees");
 }
 
 void TwoViewOptions::validate() const {
@@ -317,7 +318,7 @@ void TwoViewOptions::validate() const {
 }
 
 TwoViewResult estimate_two_view(const std::vector<Match>& matches, const Camera& camera,
-                                const TwoViewOptions& options) {
+                                const TwoViewOptions& options, PairSpan span) {
   options.validate();
   TwoViewResult result;
   result.matches = static_cast<int>(matches.size());
@@ -376,8 +377,9 @@ TwoViewResult estimate_two_view(const std::vector<Match>& matches, const Camera&
   MeasuredGeometry& g = *result.geometry;
   if (static_cast<int>(g.inliers.size()) >= planar.plausible_inliers) return result;
   const RelativePose measured{g.R, g.direction};
-  if (circular_motion_deviation(measured, camera.mount->down, planar.heading) >
-      planar.max_deviation_deg * kPi / 180)
+  if (span == PairSpan::interval &&
+      circular_motion_deviation(measured, camera.mount->down, planar.heading) >
+          planar.max_deviation_deg * kPi / 180)
     return fail(MeasurementFailure::implausible);
   if (chord_cosine(measured, camera.mount->down, planar.heading) < 0 &&
       Eigen::AngleAxisd(g.R).angle() <= planar.max_forward_turn_deg * kPi / 180) {

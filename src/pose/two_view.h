@@ -131,11 +131,18 @@ struct TwoViewResult {
   std::optional<PureRotationFit> pure_rotation;
 };
 
+// What a pair spans: one frame interval, or a gap (a long interval or frames skipped). A car's
+// path over a gap is no circular arc, so there a pose is not judged implausible for its
+// deviation from one (synthetic seed 1004's 45 s gap turned by 90 degrees and measured 82 on 14
+// inliers, far from the arc); a car drives forwards across a gap too, so it is still turned
+// forwards (PlanarSeedOptions).
+enum class PairSpan { interval, gap };
+
 // Undistorts the matches with the camera (when it has distortion), tests for a pure rotation,
 // else estimates E from the confident matches, recovers R and the direction of t and polishes
 // them, and, where the camera's mount is known, weighs the planar-motion seed against them.
 // Validates the options first.
 TwoViewResult estimate_two_view(const std::vector<Match>& matches, const Camera& camera,
-                                const TwoViewOptions& options);
+                                const TwoViewOptions& options, PairSpan span = PairSpan::interval);
 
 }  // namespace matchloc

@@ -58,6 +58,11 @@ TEST(PlanarSeed, ASidewaysMotionOnFewInliersIsImplausible) {
   EXPECT_FALSE(result.geometry);
   EXPECT_TRUE(result.pure_rotation);  // the heuristics' evidence, as for a degenerate pair
   EXPECT_EQ(apply_heuristics(result, 1.0, HeuristicOptions{}).path, PosePath::degenerate);
+  // Across a gap the path is no arc: the same pose is measured there.
+  const TwoViewResult gap = estimate_two_view(matches, camera, options, PairSpan::gap);
+  ASSERT_TRUE(gap.geometry);
+  EXPECT_EQ(gap.failure, MeasurementFailure::none);
+  EXPECT_LT(Eigen::AngleAxisd(gap.geometry->R.transpose() * sideways_motion().R).angle(), 1e-2);
 }
 
 TEST(PlanarSeed, TheSameMotionIsMeasuredWithManyInliersOrWithoutAMount) {

@@ -60,8 +60,12 @@ class CaptureStage final : public PairStage {
       } else if (history_.size() > static_cast<std::size_t>(k)) {
         const WindowFrame& a = history_[history_.size() - 1 - static_cast<std::size_t>(k)];
         const std::vector<Match> matches = builder_.matcher.match(*a.features, *b.features);
+        // k frames apart: a gap where the interval is above the pipeline's gap threshold.
+        const PairSpan span = b.timestamp - a.timestamp > builder_.odometry.gap_threshold_s
+                                  ? PairSpan::gap
+                                  : PairSpan::interval;
         const TwoViewResult two_view =
-            estimate_two_view(matches, camera, builder_.odometry.two_view);
+            estimate_two_view(matches, camera, builder_.odometry.two_view, span);
         const PairPose pose =
             apply_heuristics(two_view, b.timestamp - a.timestamp, builder_.odometry.heuristics);
         out_.pairs.push_back(builder_.make(a, b, k, camera, matches, two_view, pose));
