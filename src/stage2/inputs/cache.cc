@@ -17,6 +17,11 @@ namespace {
 namespace fs = std::filesystem;
 constexpr char kMagic[8] = {'M', 'L', 'P', 'A', 'I', 'R', '1', '\0'};
 constexpr int kFormatVersion = 1;
+// Raised whenever a change to stage 1's code moves the poses that the same options give, so
+// that older caches are rebuilt instead of training a refiner on another stage 1's poses
+// (2: the planar seed, the implausible and turned-forwards poses, no recent speed over a long
+// gap).
+constexpr int kStage1Revision = 2;
 
 std::uint64_t fnv1a(const char* data, std::size_t size,
                     std::uint64_t hash = 1469598103934665603ull) {
@@ -207,7 +212,7 @@ nlohmann::json cache_key_json(const io::Sequence& sequence, const Matcher& match
   nlohmann::json config = run_config_json(request, matcher.weights_file());
   nlohmann::json frames = nlohmann::json::array();
   for (const io::Frame& f : sequence.frames) frames.push_back({f.name, f.timestamp});
-  nlohmann::json stage1 = nlohmann::json::object();
+  nlohmann::json stage1 = {{"revision", kStage1Revision}};
   // Everything that moves a stage-1 pose: the window's bundle adjustment and the scale carried
   // through it change the later pairs' poses too.
   for (const char* key : {"two_view", "heuristics", "scale", "bundle", "mount", "mask",
