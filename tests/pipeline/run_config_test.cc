@@ -103,6 +103,19 @@ TEST(RunConfig, BadFilesNameTheKey) {
                               {"read.frames"});
   testing::expect_input_error([&] { read_run_config(write("{\"save_matches\": \"yes\"}")); },
                               {"save_matches"});
+  // Values out of range, each named with the option at fault.
+  testing::expect_input_error(
+      [&] {
+        read_run_config(
+            write("{\"two_view\": {\"planar_seed\": {\"max_forward_turn_deg\": 200}}}"));
+      },
+      {"config.json", "forward turn", "[0, 180]"});
+  testing::expect_input_error(
+      [&] { read_run_config(write("{\"bundle\": {\"sequence_max_iterations\": 0}}")); },
+      {"config.json", "bundle.sequence_max_iterations"});
+  testing::expect_input_error(
+      [&] { read_run_config(write("{\"scale\": {\"max_assumed_gap_s\": -1}}")); },
+      {"config.json", "scale.max_assumed_gap_s"});
   testing::expect_input_error([&] { read_run_config(write("[1, 2")); }, {"not valid JSON"});
   testing::expect_input_error([&] { read_run_config((dir / "absent.json").string()); },
                               {"absent.json"});
