@@ -90,6 +90,22 @@ BundleAdjustmentSummary adjust_pairs(const std::vector<PairReport*>& pairs,
   return summary;
 }
 
+BundleAdjustmentSummary adjust_sequence(std::vector<PairReport>& pairs,
+                                        const std::vector<std::vector<Match>>& matches,
+                                        const Camera& camera, const BundleOptions& options) {
+  if (matches.size() != pairs.size())
+    throw std::invalid_argument("adjust_sequence: one set of matches a pair");
+  std::vector<PairReport*> reports;
+  std::vector<const std::vector<Match>*> pair_matches;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    reports.push_back(&pairs[k]);
+    pair_matches.push_back(&matches[k]);
+  }
+  return adjust_pairs(reports, pair_matches, camera, options,
+                      options.solver.max_points * pairs.size() / (options.window_frames - 1),
+                      options.sequence_max_iterations);
+}
+
 BundleStage::BundleStage(const BundleOptions& options) : options_(options) { options_.validate(); }
 
 void BundleStage::process(FrameWindow& window, const Camera& camera) const {

@@ -3,7 +3,7 @@
 // together, and the relative poses it gives replacing the pairs' two-view ones. Each pair's
 // length as the scale stage left it is a prior (the ground plane's metres carry into the
 // adjustment); a pose that no match supports is held by a prior on it. The same adjustment over
-// every pair of a sequence at its end is --ba full (adjust_pairs).
+// every pair of a sequence at its end is --ba full (adjust_sequence).
 #pragma once
 
 #include <cstddef>
@@ -52,6 +52,12 @@ BundleAdjustmentSummary adjust_pairs(const std::vector<PairReport*>& pairs,
                                      const std::vector<const std::vector<Match>*>& matches,
                                      const Camera& camera, const BundleOptions& options,
                                      std::size_t max_points, int max_iterations);
+
+// --ba full: all of a sequence's pairs (matches[k] pairs[k]'s) adjusted at once when it ends,
+// with as many tracks a pair as a window's adjustment and sequence_max_iterations.
+BundleAdjustmentSummary adjust_sequence(std::vector<PairReport>& pairs,
+                                        const std::vector<std::vector<Match>>& matches,
+                                        const Camera& camera, const BundleOptions& options);
 
 class BundleStage final : public PairStage {
  public:

@@ -267,17 +267,8 @@ OdometryResult OdometryStream::finish() {
   if (solved_window_ && options_.scale.whole_sequence && stages_.empty())
     solve_sequence_scales(result_.pairs, options_.scale);
   if (options_.bundle.mode == BundleMode::full && result_.pairs.size() >= 2) {
-    std::vector<PairReport*> reports;
-    std::vector<const std::vector<Match>*> matches;
-    for (std::size_t k = 0; k < result_.pairs.size(); ++k) {
-      reports.push_back(&result_.pairs[k]);
-      matches.push_back(&sequence_matches_[k]);
-    }
-    const BundleOptions& ba = options_.bundle;
     result_.sequence_bundle =
-        adjust_pairs(reports, matches, camera_, ba,
-                     ba.solver.max_points * result_.pairs.size() / (ba.window_frames - 1),
-                     ba.sequence_max_iterations);
+        adjust_sequence(result_.pairs, sequence_matches_, camera_, options_.bundle);
     sequence_matches_.clear();
   }
   if (result_.pairs.empty()) throw InputError(source_, "fewer than two frames could be decoded");
