@@ -21,6 +21,11 @@ void set_length(PairReport& pair, double length) {
   if (norm > 0) pair.pose.pose.t *= length / norm;
 }
 
+// A gap too long for any speed to be assumed over it (ScaleOptions::max_assumed_gap_s).
+bool long_gap(const PairReport& r, const ScaleOptions& o) {
+  return r.gap && !(r.dt <= o.max_assumed_gap_s);
+}
+
 bool confident_ground(const PairReport& r) { return r.ground && r.ground->confident; }
 bool weak_ground(const PairReport& r) { return r.ground && r.ground->weak; }
 
@@ -160,7 +165,7 @@ void ScaleStage::process(FrameWindow& window, const Camera& camera) const {
   // Nothing reaches the new pair: the previous pair's metric speed times its interval, where that
   // interval is no long gap (max_assumed_gap_s: synthetic seed 1004's 57 s gap took 628 m of 188
   // after a pair at 11 m/s, the car having stopped and turned in it).
-  if (!previous || (report.gap && !(report.dt <= options_.max_assumed_gap_s))) return;
+  if (!previous || long_gap(report, options_)) return;
   const PairReport& before = previous->report;
   if (!is_measured_metric(before.pose.scale_origin) &&
       before.pose.scale_origin != ScaleOrigin::recent_speed)
@@ -204,8 +209,7 @@ void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& o
     // Measured directions only, and no long gaps: over one the vehicle may have stopped or
     // turned, and a length along a direction that is only assumed errs by more the longer it is
     // (ScaleOptions::max_assumed_gap_s).
-    const bool assumed_gap = r.gap && r.dt <= options.max_assumed_gap_s;
-    if (lengths[k] || r.pose.path != PosePath::essential || (r.gap && !assumed_gap) ||
+    if (lengths[k] || r.pose.path != PosePath::essential || long_gap(r, options) ||
         r.pose.scale_origin == ScaleOrigin::speed)
       continue;
     ChainPair link = chain[k];

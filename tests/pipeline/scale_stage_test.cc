@@ -30,6 +30,16 @@ void see_ground(PairReport& pair, double length_m, bool confident = true) {
   pair.ground = fit;
 }
 
+// `count` measured pairs, the first three on the road at 4 m a second, pair 3 a gap of gap_s.
+std::vector<PairReport> road_then_gap(std::size_t count, double gap_s) {
+  std::vector<PairReport> pairs;
+  for (std::size_t k = 0; k < count; ++k) pairs.push_back(measured_pair(k));
+  for (std::size_t k = 0; k < 3; ++k) see_ground(pairs[k], 4.0);
+  pairs[3].dt = gap_s;
+  pairs[3].gap = true;
+  return pairs;
+}
+
 void carry(PairReport& pair, double ratio, int points, bool confident) {
   CarriedScale carried;
   carried.ratio = ratio;
@@ -89,11 +99,7 @@ TEST(SequenceScales, RunsNoGroundReachesTakeTheSequencesMedianSpeed) {
 // 4-6 see no ground. The gap keeps its fallback instead of 4 m/s x 50 s = 200 m, and the pairs
 // after it take the sequence's median speed.
 TEST(SequenceScales, NoSpeedIsAssumedAcrossAGap) {
-  std::vector<PairReport> pairs;
-  for (std::size_t k = 0; k < 7; ++k) pairs.push_back(measured_pair(k));
-  for (std::size_t k = 0; k < 3; ++k) see_ground(pairs[k], 4.0);
-  pairs[3].dt = 50.0;
-  pairs[3].gap = true;
+  std::vector<PairReport> pairs = road_then_gap(7, 50.0);
   pairs[3].pose.path = PosePath::degenerate;
   solve_sequence_scales(pairs, ScaleOptions{});
   EXPECT_EQ(pairs[3].pose.scale_origin, ScaleOrigin::constant);
@@ -107,11 +113,7 @@ TEST(SequenceScales, NoSpeedIsAssumedAcrossAGap) {
 // A measured gap of 12 s that no ground plane reaches takes the median speed of the rest, 4 m/s,
 // times its interval; one of 30 s keeps the fallback.
 TEST(SequenceScales, AShortMeasuredGapTakesTheMedianSpeed) {
-  std::vector<PairReport> pairs;
-  for (std::size_t k = 0; k < 6; ++k) pairs.push_back(measured_pair(k));
-  for (std::size_t k = 0; k < 3; ++k) see_ground(pairs[k], 4.0);
-  pairs[3].dt = 12.0;
-  pairs[3].gap = true;
+  std::vector<PairReport> pairs = road_then_gap(6, 12.0);
   pairs[5].dt = 30.0;
   pairs[5].gap = true;
   solve_sequence_scales(pairs, ScaleOptions{});
