@@ -6,6 +6,7 @@
 #include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
+#include <opencv2/core/utility.hpp>
 #include <tuple>
 #include <utility>
 
@@ -117,6 +118,15 @@ Fit fit_at(const PairPoints& points, const Intrinsics& k, const RelativePose& st
   return fit;
 }
 
+// Calls work(i) for every pair i < count on OpenCV's worker threads (the count the caller
+// fixed: matchers/factory.h), one pair a task.
+template <typename Work>
+void for_each_pair(std::size_t count, const Work& work) {
+  cv::parallel_for_(cv::Range(0, static_cast<int>(count)), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) work(static_cast<std::size_t>(i));
+  });
+}
+
 }  // namespace
 
 void FocalEstimationOptions::validate() const {
@@ -147,37 +157,43 @@ std::optional<FocalEstimate> estimate_focal_length(const std::vector<std::vector
 
   // The scan, evenly in log f. Each pair polishes from RANSAC's pose and from its pose at the
   // previous step and keeps the better: RANSAC escapes a wrong basin, the previous step keeps
-  // the scan continuous.
+  // the scan continuous. The pairs are independent: each scans on OpenCV's worker threads.
   const double log_low = std::log(focal_of_fov(options.max_fov_deg));
   const double log_high = std::log(focal_of_fov(options.min_fov_deg));
   std::vector<double> focal(options.scan_steps), cost(options.scan_steps, 0.0);
-  std::vector<std::vector<RelativePose>> poses(options.scan_steps);
-  for (int s = 0; s < options.scan_steps; ++s) {
+  for (int s = 0; s < options.scan_steps; ++s)
     focal[s] = std::exp(log_low + (log_high - log_low) * s / (options.scan_steps - 1));
-    const Intrinsics k{focal[s], cx, cy};
-    for (std::size_t i = 0; i < points.size(); ++i) {
+  std::vector<std::vector<Fit>> fits(points.size());  // fits[pair][step]
+  for_each_pair(points.size(), [&](std::size_t i) {
+    for (int s = 0; s < options.scan_steps; ++s) {
+      const Intrinsics k{focal[s], cx, cy};
       Fit fit;
       fit.cost = std::numeric_limits<double>::infinity();
       if (const auto start = ransac_pose(points[i], k, options.threshold_px))
         fit = fit_at(points[i], k, *start, options.threshold_px);
       if (s > 0) {
-        const Fit continued = fit_at(points[i], k, poses[s - 1][i], options.threshold_px);
+        const Fit continued = fit_at(points[i], k, fits[i][s - 1].pose, options.threshold_px);
         if (continued.cost < fit.cost) fit = continued;
       }
       if (!std::isfinite(fit.cost))
         fit = fit_at(points[i], k, RelativePose{}, options.threshold_px);
-      poses[s].push_back(fit.pose);
-      cost[s] += fit.cost / points.size();
+      fits[i].push_back(fit);
     }
-  }
+  });
+  for (int s = 0; s < options.scan_steps; ++s)
+    for (const std::vector<Fit>& pair : fits) cost[s] += pair[s].cost / points.size();
   const int best = static_cast<int>(std::min_element(cost.begin(), cost.end()) - cost.begin());
 
   // Golden-section search between the best step's neighbours, every pair starting from the best
-  // step's poses so that the cost changes smoothly with f.
+  // step's poses so that the cost changes smoothly with f. Summed in the pairs' order, so that
+  // the estimate does not depend on the threads.
   const auto total = [&](const Intrinsics& k) {
+    std::vector<double> pair_cost(points.size());
+    for_each_pair(points.size(), [&](std::size_t i) {
+      pair_cost[i] = fit_at(points[i], k, fits[i][best].pose, options.threshold_px).cost;
+    });
     double sum = 0;
-    for (std::size_t i = 0; i < points.size(); ++i)
-      sum += fit_at(points[i], k, poses[best][i], options.threshold_px).cost;
+    for (const double c : pair_cost) sum += c;
     return sum / points.size();
   };
   const auto focal_cost = [&](double f) { return total({f, cx, cy}); };
