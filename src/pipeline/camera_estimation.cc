@@ -1,6 +1,7 @@
 // Matches the first pairs of a sequence without a focal length and estimates it.
 #include "pipeline/camera_estimation.h"
 
+#include <chrono>
 #include <cstdio>
 
 #include "core/error.h"
@@ -14,16 +15,20 @@ void CameraEstimationOptions::validate() const {
 }
 
 CameraEstimate estimate_camera(io::Sequence& sequence, const Matcher& matcher,
-                               const CameraEstimationOptions& options) {
+                               const CameraEstimationOptions& options, const cv::Mat& mask) {
   options.validate();
   std::vector<std::vector<Match>> pairs;
-  std::shared_ptr<const FrameFeatures> previous;
+  std::vector<PreparedFeatures> prepared;
   const std::size_t frames = std::min(sequence.frames.size(), options.pairs + 1);
   for (std::size_t k = 0; k < frames; ++k) {
-    const std::shared_ptr<const FrameFeatures> current =
-        matcher.prepare(io::load_gray(sequence.frames[k].image_path), cv::Mat());
-    if (previous) pairs.push_back(matcher.match(*previous, *current));
-    previous = current;
+    const cv::Mat gray = io::load_gray(sequence.frames[k].image_path);
+    const auto start = std::chrono::steady_clock::now();
+    PreparedFeatures current{matcher.prepare(gray, mask), 0};
+    current.ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (!prepared.empty())
+      pairs.push_back(matcher.match(*prepared.back().features, *current.features));
+    prepared.push_back(std::move(current));
   }
   Camera& camera = sequence.camera;
   const std::optional<FocalEstimate> estimate =
@@ -47,7 +52,7 @@ CameraEstimate estimate_camera(io::Sequence& sequence, const Matcher& matcher,
                 "deg), principal point (%.1f, %.1f)",
                 estimate->pairs_used, estimate->focal_px, estimate->fov_deg, estimate->cx,
                 estimate->cy);
-  CameraEstimate result{line, false};
+  CameraEstimate result{line, false, std::move(prepared)};
   // Below this contrast the cost is nearly flat: straight driving without turns.
   constexpr double kWeakContrast = 1.05;
   if (estimate->at_bound || estimate->contrast < kWeakContrast) {

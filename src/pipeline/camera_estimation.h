@@ -5,6 +5,7 @@
 #include <string>
 
 #include "io/sequence.h"
+#include "pipeline/odometry.h"
 #include "pose/focal_estimation.h"
 
 namespace matchloc {
@@ -22,12 +23,18 @@ struct CameraEstimate {
   // The pairs barely tell focal lengths apart or the estimate is at an end of the range: the
   // line says so and the caller should show it as a warning.
   bool poorly_determined = false;
+  // The frames matched (sequence.frames[0], [1], ...), prepared under the mask given, which a
+  // run with that mask reuses (run_odometry's SequenceStart::prepared).
+  std::vector<PreparedFeatures> prepared;
 };
 
 // Sets sequence.camera's fx = fy and principal point to the estimate (no distortion) and
-// camera_from to estimated. Throws InputError naming the sequence when no pair
-// can be used ("no focal length from any source").
+// camera_from to estimated. Features are found where `mask` is non-zero (empty: everywhere):
+// the run's mask, so that the vehicle's own body, which stays put in every frame, does not pull
+// the estimate towards no rotation. Throws InputError naming the sequence when no pair can be
+// used ("no focal length from any source").
 CameraEstimate estimate_camera(io::Sequence& sequence, const Matcher& matcher,
-                               const CameraEstimationOptions& options = {});
+                               const CameraEstimationOptions& options = {},
+                               const cv::Mat& mask = {});
 
 }  // namespace matchloc

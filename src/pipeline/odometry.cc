@@ -49,19 +49,6 @@ cv::Mat detect_mask_from_samples(const io::Sequence& sequence, const cv::Size& s
   return detect_static_mask(frames, options);
 }
 
-cv::Mat build_mask(const io::Sequence& sequence, const cv::Size& size, const MaskOptions& options,
-                   double& static_fraction) {
-  cv::Mat mask = manual_mask(options, size);
-  static_fraction = 0;
-  if (options.detect_static_regions) {
-    const cv::Mat dynamic = detect_mask_from_samples(sequence, size);
-    if (dynamic.empty()) return mask;  // no sampled frame decoded; the loop reports them
-    static_fraction = 1.0 - cv::countNonZero(dynamic) / static_cast<double>(size.area());
-    mask &= dynamic;
-  }
-  return mask;
-}
-
 struct DecodedFrame {
   std::size_t index;
   cv::Mat gray;
@@ -92,6 +79,19 @@ std::optional<DecodedFrame> decode_next(const io::Sequence& sequence, std::size_
 }
 
 }  // namespace
+
+SequenceStart start_sequence(const io::Sequence& sequence, const cv::Size& size,
+                             const MaskOptions& options) {
+  SequenceStart start;
+  start.mask = manual_mask(options, size);
+  if (options.detect_static_regions) {
+    const cv::Mat dynamic = detect_mask_from_samples(sequence, size);
+    if (dynamic.empty()) return start;  // no sampled frame decoded; the loop reports them
+    start.static_fraction = 1.0 - cv::countNonZero(dynamic) / static_cast<double>(size.area());
+    start.mask &= dynamic;
+  }
+  return start;
+}
 
 cv::Mat manual_mask(const MaskOptions& options, const cv::Size& size) {
   cv::Mat mask(size, CV_8U, cv::Scalar(255));
@@ -176,7 +176,8 @@ OdometryStream::OdometryStream(const Camera& camera, const Matcher& matcher,
       solved_window_(scale_ && options.heuristics.scale_source == ScaleSource::automatic),
       window_(window_capacity(options, solved_window_, heuristics_)) {}
 
-Pose OdometryStream::add(cv::Mat gray, double timestamp, std::size_t index, double decode_ms) {
+Pose OdometryStream::add(cv::Mat gray, double timestamp, std::size_t index, double decode_ms,
+                         PreparedFeatures prepared) {
   if (finished_) throw std::logic_error("OdometryStream::add after finish");
   if (gray.empty() || gray.type() != CV_8UC1)
     throw InputError(source_, "a frame must be a non-empty 8-bit grayscale image");
@@ -195,7 +196,8 @@ Pose OdometryStream::add(cv::Mat gray, double timestamp, std::size_t index, doub
                                     size_text(gray.size()));
     }
     result_.trajectory.id = source_;
-    window_.start({index, timestamp, gray, matcher_.prepare(gray, mask_)});
+    window_.start({index, timestamp, gray,
+                   prepared.features ? prepared.features : matcher_.prepare(gray, mask_)});
     stamps_.push_back(timestamp);
     result_.frame_index.push_back(index);
     return Pose::identity();
@@ -218,8 +220,9 @@ Pose OdometryStream::add(cv::Mat gray, double timestamp, std::size_t index, doub
   report.timings.decode_ms = decode_ms;
 
   auto start = Clock::now();
-  std::shared_ptr<const FrameFeatures> features = matcher_.prepare(gray, mask_);
-  report.timings.features_ms = ms_since(start);
+  std::shared_ptr<const FrameFeatures> features = prepared.features;
+  if (!features) features = matcher_.prepare(gray, mask_);
+  report.timings.features_ms = prepared.features ? prepared.ms : ms_since(start);
   start = Clock::now();
   pair.matches = matcher_.match(*previous.features, *features);
   report.timings.match_ms = ms_since(start);
@@ -279,7 +282,8 @@ OdometryResult OdometryStream::finish() {
 
 OdometryResult run_odometry(const io::Sequence& sequence, const Matcher& matcher,
                             const OdometryOptions& options,
-                            const std::vector<const PairStage*>& stages) {
+                            const std::vector<const PairStage*>& stages,
+                            std::optional<SequenceStart> start) {
   options.validate();
   if (sequence.frames.size() < 2) {
     throw InputError(sequence.source, "a sequence needs at least two frames, it has " +
@@ -290,20 +294,20 @@ OdometryResult run_odometry(const io::Sequence& sequence, const Matcher& matcher
   std::optional<DecodedFrame> first = decode_next(sequence, next, {}, warnings);
   if (!first) throw InputError(sequence.source, "no frame could be decoded");
   const cv::Size size = first->gray.size();
-  double static_fraction = 0;
-  cv::Mat mask = build_mask(sequence, size, options.mask, static_fraction);
-  OdometryStream stream(sequence.camera, matcher, options, stages, std::move(mask),
-                        sequence.source);
+  if (!start) start = start_sequence(sequence, size, options.mask);
+  OdometryStream stream(sequence.camera, matcher, options, stages, start->mask, sequence.source);
   const std::size_t total_pairs = sequence.frames.size() - 1;
   for (std::optional<DecodedFrame> frame = std::move(first); frame;
        frame = decode_next(sequence, next, size, warnings)) {
-    stream.add(std::move(frame->gray), sequence.frames[frame->index].timestamp, frame->index,
-               frame->decode_ms);
+    stream.add(
+        std::move(frame->gray), sequence.frames[frame->index].timestamp, frame->index,
+        frame->decode_ms,
+        frame->index < start->prepared.size() ? start->prepared[frame->index] : PreparedFeatures{});
     if (stream.frames() > 1 && options.on_progress) options.on_progress(frame->index, total_pairs);
   }
   OdometryResult result = stream.finish();
   result.trajectory.id = sequence.id;
-  result.static_fraction = static_fraction;
+  result.static_fraction = start->static_fraction;
   result.warnings.insert(result.warnings.end(), warnings.begin(), warnings.end());
   for (std::size_t i : result.frame_index)
     result.trajectory.names.push_back(sequence.frames[i].name);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -30,6 +31,27 @@ struct MaskOptions {
 // whole sequence: run_odometry adds them): non-zero where features may be found. InputError for
 // a mask file that cannot be read or is of another size, and for a crop outside the image.
 cv::Mat manual_mask(const MaskOptions& options, const cv::Size& size);
+
+// A frame's features prepared before it reached the stream, under the stream's mask (the
+// camera's estimation prepares the first frames: pipeline/camera_estimation.h), and what that
+// took, for the pair's timings.
+struct PreparedFeatures {
+  std::shared_ptr<const FrameFeatures> features;
+  double ms = 0;
+};
+
+// What run_odometry needs before its first pair, found once: the mask of `size` frames (the
+// manual one, the crop, and the static regions of frames sampled across the sequence), the
+// share of the image it masks as static, and any frames already prepared under it, by their
+// place in sequence.frames (none: run_odometry prepares every frame). InputError for an unusable
+// manual mask or crop.
+struct SequenceStart {
+  cv::Mat mask;
+  double static_fraction = 0;
+  std::vector<PreparedFeatures> prepared;
+};
+SequenceStart start_sequence(const io::Sequence& sequence, const cv::Size& size,
+                             const MaskOptions& options);
 
 struct OdometryOptions {
   TwoViewOptions two_view;
@@ -85,10 +107,12 @@ class OdometryStream {
 
   // The next frame (8-bit gray, kept while it is in the window: not copied), its timestamp and
   // its index in the input (a skipped index marks the pair as a gap), with the time it took to
-  // decode. Returns its world_from_camera pose as known now: later frames may still amend it
-  // while it is in the window. InputError for an empty or non-gray image, one of another size
+  // decode, and its features where they were prepared already (under this stream's mask; empty:
+  // prepared here). Returns its world_from_camera pose as known now: later frames may still amend
+  // it while it is in the window. InputError for an empty or non-gray image, one of another size
   // than the first, an index that does not increase or a timestamp that is not finite.
-  Pose add(cv::Mat gray, double timestamp, std::size_t index, double decode_ms = 0);
+  Pose add(cv::Mat gray, double timestamp, std::size_t index, double decode_ms = 0,
+           PreparedFeatures prepared = {});
 
   std::size_t frames() const { return stamps_.size(); }
   // Every frame's world_from_camera pose as known now (world = the first frame's camera).
@@ -125,12 +149,14 @@ class OdometryStream {
 
 // Stage 1 over a sequence with a matcher built once by the caller (weights are loaded once per
 // process, not per sequence): decodes each frame once and feeds it to an OdometryStream, with the
-// mask of the static regions detected over frames sampled across the sequence. Throws
+// mask of the static regions detected over frames sampled across the sequence (start's, with
+// the frames it prepared, when given: its mask must be of the frames' size). Throws
 // InputError when the sequence has fewer than two frames, the mask file is unusable, the ground
 // scale source has no camera mount, or no two frames can be decoded; a single unreadable frame
 // is skipped with a warning.
 OdometryResult run_odometry(const io::Sequence& sequence, const Matcher& matcher,
                             const OdometryOptions& options,
-                            const std::vector<const PairStage*>& stages = {});
+                            const std::vector<const PairStage*>& stages = {},
+                            std::optional<SequenceStart> start = std::nullopt);
 
 }  // namespace matchloc

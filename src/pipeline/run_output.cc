@@ -251,9 +251,12 @@ std::vector<eval::PlotMark> heuristic_marks(const OdometryResult& result, ScaleS
   return marks;
 }
 
-// Estimates the focal length where the input gives none, and says where the timestamps and
-// the camera came from (with the reader's warnings).
-std::vector<std::string> resolve_inputs(io::Sequence& sequence, const Matcher& matcher) {
+// Estimates the focal length where the input gives none, with features under the run's mask
+// (kept in `start` for stage 1), and says where the timestamps and the camera came from (with
+// the reader's warnings).
+std::vector<std::string> resolve_inputs(io::Sequence& sequence, const Matcher& matcher,
+                                        const MaskOptions& mask,
+                                        std::optional<SequenceStart>& start) {
   std::vector<std::string> lines;
   const std::string who = sequence.source + ": ";
   static const char* const kHow[] = {"", "frame k at k / F s", "the numbers in the file names",
@@ -264,7 +267,9 @@ std::vector<std::string> resolve_inputs(io::Sequence& sequence, const Matcher& m
                     kHow[static_cast<int>(sequence.stamps_from)] + ")");
   for (const std::string& warning : sequence.warnings) lines.push_back("warning: " + warning);
   if (sequence.camera_from == io::CameraSource::unknown) {
-    const CameraEstimate estimate = estimate_camera(sequence, matcher);
+    start = start_sequence(sequence, {sequence.camera.width, sequence.camera.height}, mask);
+    CameraEstimate estimate = estimate_camera(sequence, matcher, {}, start->mask);
+    start->prepared = std::move(estimate.prepared);
     lines.push_back((estimate.poorly_determined ? "warning: " : "") + who + estimate.line);
   } else if (sequence.camera_from != io::CameraSource::file)
     lines.push_back(who + "camera from " + io::to_string(sequence.camera_from) + ": " +
@@ -300,19 +305,23 @@ RunSummary run_to_folder(const RunRequest& request, const std::vector<const Pair
   create_out_dir(request.out_dir);  // before the work, so that a wrong path fails at once
 
   const std::unique_ptr<Matcher> matcher = make_matcher(request.matcher, request.matcher_options);
-  for (io::Sequence& sequence : sequences) {
-    for (const std::string& line : resolve_inputs(sequence, *matcher)) {
+  // Per sequence: its mask and first features where the camera's estimation needed them.
+  std::vector<std::optional<SequenceStart>> starts(sequences.size());
+  for (std::size_t i = 0; i < sequences.size(); ++i) {
+    for (const std::string& line :
+         resolve_inputs(sequences[i], *matcher, request.odometry.mask, starts[i])) {
       if (request.on_input_note) request.on_input_note(line);
     }
   }
   std::vector<OdometryResult> results;
-  for (const io::Sequence& sequence : sequences) {
+  for (std::size_t i = 0; i < sequences.size(); ++i) {
+    const io::Sequence& sequence = sequences[i];
     Progress progress("pairs" + (sequences.size() > 1 ? " " + sequence.id : std::string()),
                       sequence.frames.size() - 1, !request.quiet);
     OdometryOptions options = request.odometry;
     options.on_progress = [&progress](std::size_t done, std::size_t) { progress.update(done); };
     options.on_pair_measured = match_drawer(request, sequence, sequences.size() > 1);
-    results.push_back(run_odometry(sequence, *matcher, options, stages));
+    results.push_back(run_odometry(sequence, *matcher, options, stages, std::move(starts[i])));
     progress.finish();
   }
   return write_run_folder(request, sequences, results, matcher->weights_file(), stages);

@@ -11,11 +11,9 @@
 namespace matchloc {
 namespace {
 
-// KITTI 07 at 1 Hz (frames 0, 10, ..., 100: the first ten pairs, through its first turn) with
-// sift: the focal length within 5 % of the calibration (calib.txt P0: 707.0912 px; the
-// principal point at the centre, 10 px right of the calibrated one, makes it 3 % long).
-TEST(CameraEstimation, KittiFirstPairsGiveTheCalibratedFocalLength) {
-  MATCHLOC_REQUIRE_SHARED("data/kitti/sequences/07/image_0/000100.png");
+// KITTI 07 at 1 Hz: frames 0, 10, ..., 100 (the first ten pairs, through its first turn), the
+// camera unknown but for the image's size and centre.
+io::Sequence kitti_first_pairs() {
   io::Sequence sequence;
   sequence.source = "kitti07";
   for (int k = 0; k <= 100; k += 10) {
@@ -31,6 +29,14 @@ TEST(CameraEstimation, KittiFirstPairsGiveTheCalibratedFocalLength) {
   sequence.camera.cx = 612.5;
   sequence.camera.cy = 184.5;
   sequence.camera_from = io::CameraSource::unknown;
+  return sequence;
+}
+
+// With sift: the focal length within 5 % of the calibration (calib.txt P0: 707.0912 px; the
+// principal point at the centre, 10 px right of the calibrated one, makes it 3 % long).
+TEST(CameraEstimation, KittiFirstPairsGiveTheCalibratedFocalLength) {
+  MATCHLOC_REQUIRE_SHARED("data/kitti/sequences/07/image_0/000100.png");
+  io::Sequence sequence = kitti_first_pairs();
   const std::unique_ptr<Matcher> sift = make_matcher("sift", {});
   const CameraEstimate estimate = estimate_camera(sequence, *sift);
   const std::string& line = estimate.line;
@@ -40,6 +46,28 @@ TEST(CameraEstimation, KittiFirstPairsGiveTheCalibratedFocalLength) {
   EXPECT_EQ(sequence.camera.fy, sequence.camera.fx);
   EXPECT_NE(line.find("10 pairs"), std::string::npos) << line;
   EXPECT_FALSE(estimate.poorly_determined) << line;
+}
+
+// Under a mask (here the lower third left out, where a dashcam sees its own bonnet): no feature
+// of the frames it hands on lies there, one set for each frame it matched, with the time each
+// took, and the estimate holds.
+TEST(CameraEstimation, FindsFeaturesOnlyUnderTheMaskAndHandsThemOn) {
+  MATCHLOC_REQUIRE_SHARED("data/kitti/sequences/07/image_0/000100.png");
+  io::Sequence sequence = kitti_first_pairs();
+  constexpr int kMaskedFromRow = 247;
+  cv::Mat mask(370, 1226, CV_8UC1, cv::Scalar(255));
+  mask.rowRange(kMaskedFromRow, mask.rows).setTo(0);
+  const std::unique_ptr<Matcher> sift = make_matcher("sift", {});
+  const CameraEstimate estimate = estimate_camera(sequence, *sift, {}, mask);
+  ASSERT_EQ(estimate.prepared.size(), sequence.frames.size());
+  for (const PreparedFeatures& frame : estimate.prepared) {
+    ASSERT_TRUE(frame.features);
+    EXPECT_GT(frame.ms, 0.0);
+    const std::vector<cv::Point2f> locations = frame.features->locations();
+    EXPECT_GT(locations.size(), 100u);
+    for (const cv::Point2f& p : locations) ASSERT_LT(p.y, kMaskedFromRow);
+  }
+  EXPECT_NEAR(sequence.camera.fx / 707.0912, 1.0, 0.05) << estimate.line;
 }
 
 // Frames with nothing to match: "no focal length from any source", naming the sequence.
