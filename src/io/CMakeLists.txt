@@ -22,3 +22,16 @@ add_dependencies(matchloc_io matchloc_video)
 target_compile_definitions(matchloc_io PRIVATE
   MATCHLOC_VIDEO_LIB_NAME="$<TARGET_FILE_NAME:matchloc_video>"
   MATCHLOC_VIDEO_LIB_BUILD_PATH="$<TARGET_FILE:matchloc_video>")
+
+# cv::imread and cv::imwrite forwarded to imgcodecs, opened at the first call (lazy_imgcodecs.cc
+# says why), for the program and the Python module, which link it with --as-needed.
+add_library(matchloc_lazy_imgcodecs OBJECT lazy_imgcodecs.cc)
+target_link_libraries(matchloc_lazy_imgcodecs PUBLIC opencv_core ${CMAKE_DL_LIBS})
+set_target_properties(matchloc_lazy_imgcodecs PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# By its soname where OpenCV's package names it (an update of the same version keeps it).
+get_target_property(imgcodecs_lib opencv_imgcodecs IMPORTED_SONAME_RELEASE)
+if(NOT imgcodecs_lib)
+  set(imgcodecs_lib "$<TARGET_FILE:opencv_imgcodecs>")
+endif()
+target_compile_definitions(matchloc_lazy_imgcodecs PRIVATE MATCHLOC_IMGCODECS_LIB="${imgcodecs_lib}")
+matchloc_set_warnings(matchloc_lazy_imgcodecs)

@@ -2,6 +2,7 @@
 import json
 import os
 import subprocess
+import sys
 import tempfile
 import unittest
 
@@ -148,6 +149,24 @@ class BadInputTest(unittest.TestCase):
             matchloc.evaluate(np.zeros((3, 3)), np.zeros((3, 3)))
         with self.assertRaises(ValueError):
             odometry.finish()  # no frames
+
+
+class StartTest(unittest.TestCase):
+    def test_import_loads_no_image_codecs(self):
+        """OpenCV's imgcodecs (GDAL and its 120 libraries) loads at the first image read, not at
+        `import matchloc`: a user who evaluates trajectories or streams arrays never pays for it."""
+        script = ("import matchloc, sys\n"
+                  "def codecs():\n"
+                  "    return 'libopencv_imgcodecs' in open('/proc/self/maps').read()\n"
+                  "print(codecs())\n"
+                  "print(matchloc.read_gray(sys.argv[1]).shape, codecs())\n")
+        with tempfile.TemporaryDirectory() as root:
+            image = os.path.join(root, "tiny.pgm")  # a 3 x 2 binary PGM, written without codecs
+            with open(image, "wb") as f:
+                f.write(b"P5\n3 2\n255\n" + bytes(range(6)))
+            out = subprocess.run([sys.executable, "-c", script, image], check=True,
+                                 capture_output=True, text=True).stdout.split("\n")
+        self.assertEqual(out[:2], ["False", "(2, 3) True"])
 
 
 if __name__ == "__main__":

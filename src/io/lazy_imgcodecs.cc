@@ -1,11 +1,13 @@
-// The program's image reading and writing with OpenCV's imgcodecs opened at the first call.
+// The program's and the Python module's image reading and writing with OpenCV's imgcodecs opened
+// at the first call.
 // Debian's libopencv_imgcodecs links GDAL and with it some 120 more libraries, whose loading
 // took most of the program's start-up once LibTorch was gone (about 0.15 s of the 0.2 s of
 // `matchloc --help`); help, eval and a run up to its first image go without them. The program
 // calls imgcodecs' cv::imread and cv::imwrite only: they are defined here with imgcodecs' own
 // signatures and forward to it, and the linker, told --as-needed (CMakeLists.txt), then drops
 // libopencv_imgcodecs from the program. A new imgcodecs function used anywhere makes the
-// program link the library again, which tests/cli (ClassicalCommandsDoNotLoadLibTorch) notices.
+// program link the library again, which tests/cli (ClassicalCommandsDoNotLoadLibTorch) and
+// tests/python (test_import_loads_no_image_codecs) notice.
 #include <dlfcn.h>
 
 #include <opencv2/imgcodecs.hpp>
