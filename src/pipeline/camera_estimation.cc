@@ -11,6 +11,8 @@ namespace matchloc {
 
 void CameraEstimationOptions::validate() const {
   if (pairs < 1) throw InputError("camera_estimation.pairs", "must be at least 1");
+  if (max_pairs < pairs)
+    throw InputError("camera_estimation.max_pairs", "must be at least camera_estimation.pairs");
   focal.validate();
 }
 
@@ -19,20 +21,36 @@ CameraEstimate estimate_camera(io::Sequence& sequence, const Matcher& matcher,
   options.validate();
   std::vector<std::vector<Match>> pairs;
   std::vector<PreparedFeatures> prepared;
-  const std::size_t frames = std::min(sequence.frames.size(), options.pairs + 1);
-  for (std::size_t k = 0; k < frames; ++k) {
-    const cv::Mat gray = io::load_gray(sequence.frames[k].image_path);
-    const auto start = std::chrono::steady_clock::now();
-    PreparedFeatures current{matcher.prepare(gray, mask), 0};
-    current.ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    if (!prepared.empty())
-      pairs.push_back(matcher.match(*prepared.back().features, *current.features));
-    prepared.push_back(std::move(current));
-  }
+  // Prepares and matches the frames after those prepared so far, up to `count` pairs in all.
+  const auto match_up_to = [&](std::size_t count) {
+    const std::size_t frames = std::min(sequence.frames.size(), count + 1);
+    for (std::size_t k = prepared.size(); k < frames; ++k) {
+      const cv::Mat gray = io::load_gray(sequence.frames[k].image_path);
+      const auto start = std::chrono::steady_clock::now();
+      PreparedFeatures current{matcher.prepare(gray, mask), 0};
+      current.ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count();
+      if (!prepared.empty())
+        pairs.push_back(matcher.match(*prepared.back().features, *current.features));
+      prepared.push_back(std::move(current));
+    }
+  };
+  // Below this contrast the cost is nearly flat: straight driving without turns.
+  constexpr double kWeakContrast = 1.05;
+  const auto poorly_determined = [&](const std::optional<FocalEstimate>& estimate) {
+    return !estimate || estimate->at_bound || estimate->contrast < kWeakContrast;
+  };
   Camera& camera = sequence.camera;
-  const std::optional<FocalEstimate> estimate =
+  match_up_to(options.pairs);
+  std::optional<FocalEstimate> estimate =
       estimate_focal_length(pairs, camera.width, camera.height, options.focal);
+  const std::size_t first_pairs = pairs.size();
+  if (poorly_determined(estimate) && options.max_pairs > first_pairs) {
+    match_up_to(options.max_pairs);
+    if (pairs.size() > first_pairs)
+      estimate = estimate_focal_length(pairs, camera.width, camera.height, options.focal);
+  }
   if (!estimate) {
     throw InputError(sequence.source,
                      "no focal length from any source: no camera.json, --camera or EXIF focal "
@@ -53,9 +71,10 @@ CameraEstimate estimate_camera(io::Sequence& sequence, const Matcher& matcher,
                 estimate->pairs_used, estimate->focal_px, estimate->fov_deg, estimate->cx,
                 estimate->cy);
   CameraEstimate result{line, false, std::move(prepared)};
-  // Below this contrast the cost is nearly flat: straight driving without turns.
-  constexpr double kWeakContrast = 1.05;
-  if (estimate->at_bound || estimate->contrast < kWeakContrast) {
+  if (pairs.size() > first_pairs) {
+    result.line += " (the first " + std::to_string(first_pairs) + " left it poorly determined)";
+  }
+  if (poorly_determined(estimate)) {
     result.poorly_determined = true;
     result.line += "; poorly determined (" +
                    std::string(estimate->at_bound ? "at the end of the range scanned"

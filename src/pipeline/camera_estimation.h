@@ -14,6 +14,11 @@ struct CameraEstimationOptions {
   // Consecutive pairs (of the frames the run keeps) matched from the first on: enough for the
   // turns that carry the focal length, few enough to cost seconds.
   std::size_t pairs = 10;
+  // Where those leave the focal length poorly determined (a straight start, a bonnet that hides
+  // the lower image), more pairs up to this many in all, and the estimate made again over all of
+  // them: synthetic seeds 1, 2, 3 and 1000 (120 frames, the bonnet in view), whose first 10
+  // pairs give 53-69 % of the truth, are within 0.1-12 % of it with 40 (README).
+  std::size_t max_pairs = 40;
   FocalEstimationOptions focal;
   void validate() const;  // throws InputError naming the option
 };

@@ -3,4 +3,5 @@ matchloc_test(test_odometry SOURCES odometry_test.cc DEPS matchloc_pipeline matc
 matchloc_test(test_pipeline_window SOURCES window_test.cc DEPS matchloc_pipeline matchloc_synth)
 matchloc_test(test_scale_stage SOURCES scale_stage_test.cc DEPS matchloc_pipeline)
 matchloc_test(test_run_config SOURCES run_config_test.cc DEPS matchloc_pipeline matchloc_synth)
-matchloc_test(test_camera_estimation SOURCES camera_estimation_test.cc DEPS matchloc_pipeline opencv_imgcodecs)
+matchloc_test(test_camera_estimation SOURCES camera_estimation_test.cc DEPS matchloc_pipeline matchloc_synth
+  opencv_imgcodecs)

@@ -7,6 +7,7 @@
 #include "matchers/factory.h"
 #include "support/input_error.h"
 #include "support/shared_data.h"
+#include "synth/synth.h"
 
 namespace matchloc {
 namespace {
@@ -68,6 +69,40 @@ TEST(CameraEstimation, FindsFeaturesOnlyUnderTheMaskAndHandsThemOn) {
     for (const cv::Point2f& p : locations) ASSERT_LT(p.y, kMaskedFromRow);
   }
   EXPECT_NEAR(sequence.camera.fx / 707.0912, 1.0, 0.05) << estimate.line;
+}
+
+// A synthetic drive (seed 3, 41 frames at 1 Hz, the car's bonnet in the lower image, masked as
+// the run masks it) whose first 10 pairs leave the focal length poorly determined: the estimate
+// goes on to 40 pairs, says so, and lands within 5 % of the camera's 448 px (463.3 px; the first
+// 10 alone end at the range scanned, 879 px). Its frames are all handed on.
+TEST(CameraEstimation, MorePairsWhereTheFirstLeaveItPoorlyDetermined) {
+  synth::SynthOptions options;
+  options.seed = 3;
+  options.frames = 41;
+  options.write_depth = options.write_flow = false;
+  const auto dir = testing::temp_dir("camera-estimation-synth") / "sequence";
+  synth::write_sequence(dir.string(), options);
+  io::Sequence sequence;
+  sequence.source = dir.string();
+  for (int k = 0; k < options.frames; ++k) {
+    const std::string name = synth::frame_name(k) + ".png";
+    sequence.frames.push_back({1.0 * k, (dir / "images" / name).string(), name});
+  }
+  sequence.camera.width = options.width;
+  sequence.camera.height = options.height;
+  sequence.camera.cx = (options.width - 1) / 2.0;
+  sequence.camera.cy = (options.height - 1) / 2.0;
+  sequence.camera_from = io::CameraSource::unknown;
+  const SequenceStart start = start_sequence(sequence, {options.width, options.height}, {});
+  ASSERT_GT(start.static_fraction, 0.05);  // the bonnet
+  const std::unique_ptr<Matcher> sift = make_matcher("sift", {});
+  const CameraEstimate estimate = estimate_camera(sequence, *sift, {}, start.mask);
+  const double truth = options.focal_ratio * options.width;
+  EXPECT_NEAR(sequence.camera.fx / truth, 1.0, 0.05) << estimate.line;
+  EXPECT_NE(estimate.line.find("the first 10 left it poorly determined"), std::string::npos)
+      << estimate.line;
+  EXPECT_FALSE(estimate.poorly_determined) << estimate.line;
+  EXPECT_EQ(estimate.prepared.size(), 41u);
 }
 
 // Frames with nothing to match: "no focal length from any source", naming the sequence.
