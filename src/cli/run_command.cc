@@ -205,6 +205,7 @@ void add_run_command(CLI::App& app) {
         request->matcher = base.matcher;
         request->matcher_options = base.matcher_options;
         request->odometry = base.odometry;
+        request->camera_estimation = base.camera_estimation;
         request->output_format = base.output_format;
         request->save_matches = base.save_matches;
         request->refiner_model = base.refiner_model;

@@ -79,6 +79,7 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
   const TwoViewOptions& tv = o.two_view;
   const HeuristicOptions& h = o.heuristics;
   const ScaleOptions& sc = o.scale;
+  const CameraEstimationOptions& ce = request.camera_estimation;
   json crop = nullptr;
   if (o.mask.crop) crop = {o.mask.crop->x, o.mask.crop->y, o.mask.crop->width, o.mask.crop->height};
   return {
@@ -191,6 +192,18 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
         {"crop", crop}}},
       {"gap_threshold_s", o.gap_threshold_s},
       {"window_frames", o.window_frames},
+      {"camera_estimation",
+       {{"pairs", ce.pairs},
+        {"max_pairs", ce.max_pairs},
+        {"focal",
+         {{"min_fov_deg", ce.focal.min_fov_deg},
+          {"max_fov_deg", ce.focal.max_fov_deg},
+          {"scan_steps", ce.focal.scan_steps},
+          {"threshold_px", ce.focal.threshold_px},
+          {"min_inliers", ce.focal.min_inliers},
+          {"tolerance", ce.focal.tolerance},
+          {"min_confidence", ce.focal.min_confidence},
+          {"principal_point_range", ce.focal.principal_point_range}}}}},
       {"refiner",
        request.refiner_model.empty()
            ? json(nullptr)
@@ -392,6 +405,21 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
   }
   top.read("gap_threshold_s", o.gap_threshold_s);
   top.read("window_frames", o.window_frames);
+  CameraEstimationOptions& ce = request.camera_estimation;
+  ObjectReader camera_estimation = top.child("camera_estimation");
+  camera_estimation.read("pairs", ce.pairs);
+  camera_estimation.read("max_pairs", ce.max_pairs);
+  ObjectReader focal = camera_estimation.child("focal");
+  focal.read("min_fov_deg", ce.focal.min_fov_deg);
+  focal.read("max_fov_deg", ce.focal.max_fov_deg);
+  focal.read("scan_steps", ce.focal.scan_steps);
+  focal.read("threshold_px", ce.focal.threshold_px);
+  focal.read("min_inliers", ce.focal.min_inliers);
+  focal.read("tolerance", ce.focal.tolerance);
+  focal.read("min_confidence", ce.focal.min_confidence);
+  focal.read("principal_point_range", ce.focal.principal_point_range);
+  focal.finish();
+  camera_estimation.finish();
   ObjectReader refiner = top.child("refiner");
   std::string refiner_sha256;
   refiner.read("model", request.refiner_model);
@@ -420,6 +448,7 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
     ba.mode = parse_bundle_mode(bundle_mode);
     request.output_format = io::parse_trajectory_format(output_format);
     o.validate();
+    ce.validate();
   } catch (const InputError& e) {
     throw InputError(path, e.what());
   }

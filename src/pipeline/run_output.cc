@@ -255,6 +255,7 @@ std::vector<eval::PlotMark> heuristic_marks(const OdometryResult& result, ScaleS
 // (kept in `start` for stage 1), and says where the timestamps and the camera came from (with
 // the reader's warnings).
 std::vector<std::string> resolve_inputs(io::Sequence& sequence, const Matcher& matcher,
+                                        const CameraEstimationOptions& options,
                                         const MaskOptions& mask,
                                         std::optional<SequenceStart>& start) {
   std::vector<std::string> lines;
@@ -268,7 +269,7 @@ std::vector<std::string> resolve_inputs(io::Sequence& sequence, const Matcher& m
   for (const std::string& warning : sequence.warnings) lines.push_back("warning: " + warning);
   if (sequence.camera_from == io::CameraSource::unknown) {
     start = start_sequence(sequence, {sequence.camera.width, sequence.camera.height}, mask);
-    CameraEstimate estimate = estimate_camera(sequence, matcher, {}, start->mask);
+    CameraEstimate estimate = estimate_camera(sequence, matcher, options, start->mask);
     start->prepared = std::move(estimate.prepared);
     lines.push_back((estimate.poorly_determined ? "warning: " : "") + who + estimate.line);
   } else if (sequence.camera_from != io::CameraSource::file)
@@ -308,8 +309,8 @@ RunSummary run_to_folder(const RunRequest& request, const std::vector<const Pair
   // Per sequence: its mask and first features where the camera's estimation needed them.
   std::vector<std::optional<SequenceStart>> starts(sequences.size());
   for (std::size_t i = 0; i < sequences.size(); ++i) {
-    for (const std::string& line :
-         resolve_inputs(sequences[i], *matcher, request.odometry.mask, starts[i])) {
+    for (const std::string& line : resolve_inputs(sequences[i], *matcher, request.camera_estimation,
+                                                  request.odometry.mask, starts[i])) {
       if (request.on_input_note) request.on_input_note(line);
     }
   }

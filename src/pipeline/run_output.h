@@ -9,6 +9,7 @@
 #include "io/sequence.h"
 #include "io/trajectory_io.h"
 #include "matchers/factory.h"
+#include "pipeline/camera_estimation.h"
 #include "pipeline/odometry.h"
 
 namespace matchloc {
@@ -26,6 +27,8 @@ struct RunRequest {
   std::string matcher = "sift";
   MatcherOptions matcher_options;
   OdometryOptions odometry;
+  // The focal length's, where the input gives none (pipeline/camera_estimation.h).
+  CameraEstimationOptions camera_estimation;
   std::string out_dir;
   io::TrajectoryFormat output_format = io::TrajectoryFormat::tum;
   // Also a picture of each pair's matches (pipeline/match_images.h), OUT/matches/<from>-<to>.jpg

@@ -61,6 +61,8 @@ TEST(RunConfig, RoundTripsEveryOption) {
   request.odometry.scale.ground.normal_from_travel = false;
   request.odometry.scale.window_frames = 5;
   request.odometry.mount = CameraMount{1.65, Eigen::Vector3d(0, 0.99, 0.02)};
+  request.camera_estimation.max_pairs = 25;
+  request.camera_estimation.focal.principal_point_range = 0.02;
   request.output_format = io::TrajectoryFormat::kitti;
   request.save_matches = true;
 
@@ -83,6 +85,8 @@ TEST(RunConfig, RoundTripsEveryOption) {
   ASSERT_TRUE(back.odometry.mount);
   EXPECT_EQ(back.odometry.mount->height_m, 1.65);
   EXPECT_TRUE(back.save_matches);
+  EXPECT_EQ(back.camera_estimation.max_pairs, 25u);
+  EXPECT_EQ(back.camera_estimation.focal.principal_point_range, 0.02);
 }
 
 TEST(RunConfig, BadFilesNameTheKey) {
@@ -116,6 +120,15 @@ TEST(RunConfig, BadFilesNameTheKey) {
   testing::expect_input_error(
       [&] { read_run_config(write("{\"scale\": {\"max_assumed_gap_s\": -1}}")); },
       {"config.json", "scale.max_assumed_gap_s"});
+  testing::expect_input_error(
+      [&] { read_run_config(write("{\"camera_estimation\": {\"max_pairs\": 3}}")); },
+      {"config.json", "camera_estimation.max_pairs"});
+  testing::expect_input_error(
+      [&] { read_run_config(write("{\"camera_estimation\": {\"focal\": {\"scan_steps\": 1}}}")); },
+      {"config.json", "focal.scan_steps"});
+  testing::expect_input_error(
+      [&] { read_run_config(write("{\"camera_estimation\": {\"pairz\": 1}}")); },
+      {"config.json", "camera_estimation.pairz"});
   testing::expect_input_error([&] { read_run_config(write("[1, 2")); }, {"not valid JSON"});
   testing::expect_input_error([&] { read_run_config((dir / "absent.json").string()); },
                               {"absent.json"});
