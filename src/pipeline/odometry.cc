@@ -299,10 +299,11 @@ OdometryResult run_odometry(const io::Sequence& sequence, const Matcher& matcher
   const std::size_t total_pairs = sequence.frames.size() - 1;
   for (std::optional<DecodedFrame> frame = std::move(first); frame;
        frame = decode_next(sequence, next, size, warnings)) {
-    stream.add(
-        std::move(frame->gray), sequence.frames[frame->index].timestamp, frame->index,
-        frame->decode_ms,
-        frame->index < start->prepared.size() ? start->prepared[frame->index] : PreparedFeatures{});
+    // Handed over, not kept: the window releases a frame's features once it leaves.
+    PreparedFeatures prepared;
+    if (frame->index < start->prepared.size()) prepared = std::move(start->prepared[frame->index]);
+    stream.add(std::move(frame->gray), sequence.frames[frame->index].timestamp, frame->index,
+               frame->decode_ms, std::move(prepared));
     if (stream.frames() > 1 && options.on_progress) options.on_progress(frame->index, total_pairs);
   }
   OdometryResult result = stream.finish();
