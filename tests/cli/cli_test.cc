@@ -727,25 +727,32 @@ int run_shell(const std::string& script) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-// Paths and timestamps fed one by one, 0.5 s apart: each pose line comes out before the input
-// has ended (before the frame two later is fed), in order, and the final files equal a batch
-// run's on the same frames.
+// A shell loop that waits until lines.txt holds $n lines, 20 s at most: the feeders below hand
+// over the next frame only once the last one's pose is out, or that long after, so that what is
+// tested is the order of events and not how fast a loaded machine runs a frame.
+constexpr const char* kAwaitPoseLine =
+    "for i in $(seq 200); do [ $(cat lines.txt 2>/dev/null | wc -l) -ge $n ] && break; "
+    "sleep 0.1; done";
+
+// Paths and timestamps fed one by one: each pose line comes out before the next frame is fed
+// (the feeder waits for it, 20 s at most), in order, and the final files equal a batch run's on
+// the same frames.
 TEST(Cli, LiveStdinPrintsEachPoseAsItArrivesAndEndsLikeABatchRun) {
   const fs::path dir = matchloc::testing::temp_dir("cli-live-stdin");
   const fs::path seq = dir / "seq";
   ASSERT_EQ(run_cli("synth --frames 7 --seed 4 --out " + seq.string()).exit_code, 0);
-  // Without the window bundle adjustment: under the sanitizers, Ceres takes a frame past the
-  // next one's arrival, and what is tested here is the streaming.
+  // Without the window bundle adjustment, which is tested on its own: what is tested here is
+  // the streaming, and Ceres under the sanitizers would only make it longer.
   const std::string flags = " --matcher orb --no-static-mask --ba off -o ";
   const CliResult batch = run_cli("run " + seq.string() + flags + (dir / "batch").string() + " -q");
   ASSERT_EQ(batch.exit_code, 0) << batch.err;
   const std::string cli = MATCHLOC_CLI;
   const std::string script =
       "cd " + dir.string() +
-      " && : > fed.txt && (tail -n +2 seq/frames.csv | "
+      " && : > fed.txt && (n=0; tail -n +2 seq/frames.csv | "
       "while IFS=, read -r f t rest; do date +%s.%N >> fed.txt; echo \"seq/images/$f $t\"; "
-      "sleep 0.5; done) | " +
-      cli + " run --stdin" + flags +
+      "n=$((n+1)); " +
+      kAwaitPoseLine + "; done) | " + cli + " run --stdin" + flags +
       "live 2> live.err | "
       "while IFS= read -r l; do echo \"$(date +%s.%N) $l\"; done > lines.txt";
   ASSERT_EQ(run_shell(script), 0) << slurp(dir / "live.err");
@@ -757,8 +764,8 @@ TEST(Cli, LiveStdinPrintsEachPoseAsItArrivesAndEndsLikeABatchRun) {
     const double stamp = std::stod(lines[k].second.substr(0, lines[k].second.find(' ')));
     EXPECT_GT(stamp, previous) << "line " << k;
     previous = stamp;
-    if (k + 2 < fed.size()) {
-      EXPECT_LT(lines[k].first, fed[k + 2].first) << "line " << k;
+    if (k + 1 < fed.size()) {
+      EXPECT_LT(lines[k].first, fed[k + 1].first) << "line " << k;
     }
   }
   EXPECT_NE(slurp(dir / "live.err").find("latency per frame median"), std::string::npos);
@@ -766,32 +773,32 @@ TEST(Cli, LiveStdinPrintsEachPoseAsItArrivesAndEndsLikeABatchRun) {
   EXPECT_TRUE(fs::exists(dir / "live" / "report.json"));
 }
 
-// Frames copied into a followed folder one by one, 0.5 s apart: each pose line comes out before
-// the frame two later is copied, -q or not (nothing on stderr flushes stdout then); the run ends
-// 2 s after the last frame, like a batch run.
+// Frames copied into a followed folder one by one: each pose line comes out before the next
+// frame is copied (the copier waits for it, 20 s at most), -q or not (nothing on stderr flushes
+// stdout then); the run ends 2 s after the last frame, like a batch run.
 TEST(Cli, LiveFollowTakesFramesAsTheyAppearInAFolder) {
   const fs::path dir = matchloc::testing::temp_dir("cli-live-follow");
   const fs::path seq = dir / "seq", watched = dir / "watched";
   ASSERT_EQ(run_cli("synth --frames 5 --seed 6 --out " + seq.string()).exit_code, 0);
   fs::create_directories(watched);
   fs::copy_file(seq / "camera.json", watched / "camera.json");
-  // Without the window bundle adjustment: under the sanitizers, Ceres takes a frame past the
-  // next one's arrival, and what is tested here is the streaming.
+  // Without the window bundle adjustment, which is tested on its own: what is tested here is
+  // the streaming, and Ceres under the sanitizers would only make it longer.
   const std::string flags = " --matcher orb --no-static-mask --ba off -o ";
   const std::string cli = MATCHLOC_CLI;
   const std::string script =
-      "cd " + dir.string() + " && : > fed.txt && (" + cli +
+      "cd " + dir.string() + " || exit 1; : > fed.txt; (" + cli +
       " run --follow watched --idle-timeout 2 -q" + flags +
       "live 2> live.err | while IFS= read -r l; do echo \"$(date +%s.%N) $l\"; done > "
-      "lines.txt) & for f in " +
-      dir.string() + "/seq/images/*.png; do date +%s.%N >> " + dir.string() + "/fed.txt; cp $f " +
-      dir.string() + "/watched/; sleep 0.5; done; wait";
+      "lines.txt) & n=0; for f in seq/images/*.png; do date +%s.%N >> fed.txt; cp $f watched/; "
+      "n=$((n+1)); " +
+      kAwaitPoseLine + "; done; wait";
   ASSERT_EQ(run_shell(script), 0);
   const auto lines = stamped_lines(dir / "lines.txt");
   const auto fed = stamped_lines(dir / "fed.txt");
   ASSERT_EQ(lines.size(), 5u) << slurp(dir / "live.err");
-  for (std::size_t k = 0; k + 2 < fed.size(); ++k)
-    EXPECT_LT(lines[k].first, fed[k + 2].first) << "line " << k;
+  for (std::size_t k = 0; k + 1 < fed.size(); ++k)
+    EXPECT_LT(lines[k].first, fed[k + 1].first) << "line " << k;
   // The same frames as a plain folder of images: timestamps from the names in both.
   fs::remove(watched / "camera.json");
   const CliResult batch =
