@@ -200,10 +200,10 @@ void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& o
       speeds.push_back(*lengths[k] / pairs[k].dt);
   const bool any_weak = std::any_of(pairs.begin(), pairs.end(), weak_ground);
   if (speeds.empty() && !any_weak) return;
-  const std::optional<double> median_speed =
-      speeds.empty() ? std::nullopt : std::optional<double>(median_of(speeds));
+  const double median_speed = speeds.empty() ? 0 : median_of(speeds);  // 0: none
   std::vector<PairReport*> unreached;
   std::vector<ChainPair> rest;
+  std::vector<std::size_t> run_starts;  // in `rest`, where each run of linked pairs begins
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     PairReport& r = pairs[k];
     // Measured directions only, and no long gaps: over one the vehicle may have stopped or
@@ -216,15 +216,30 @@ void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& o
     // A new run; a gap is one of its own.
     if (rest.empty() || unreached.back() != &pairs[k - 1] || r.gap || pairs[k - 1].gap)
       link.ratio.reset();
-    if (median_speed && r.dt > 0 && std::isfinite(r.dt))
-      link.absolute = ChainMeasurement{*median_speed * r.dt, options.assumed_sigma};
-    if (weak_ground(r) && r.ground->scale > 0) {
-      const ChainMeasurement plane{r.ground->scale,
-                                   std::max(r.ground->standard_error, options.weak_ground_sigma)};
-      link.absolute = link.absolute ? combined(*link.absolute, plane) : plane;
-    }
+    if (!link.ratio) run_starts.push_back(rest.size());
     unreached.push_back(&r);
     rest.push_back(link);
+  }
+  run_starts.push_back(rest.size());
+  // The median speed is one assumption about a whole run, its error the same in every pair (the
+  // car drove slower between those stops, say): each pair holds it with the run's sigma times
+  // the square root of the run's length, so that the run as a whole holds it once, and the weak
+  // planes, each measured on its own, are not outvoted by its copies (demo seed 1: a run of 28
+  // pairs at half the median speed came out twice too long against five planes that knew it).
+  for (std::size_t run = 0; run + 1 < run_starts.size(); ++run) {
+    const std::size_t begin = run_starts[run], end = run_starts[run + 1];
+    const double speed_sigma = options.assumed_sigma * std::sqrt(double(end - begin));
+    for (std::size_t k = begin; k < end; ++k) {
+      const PairReport& r = *unreached[k];
+      std::optional<ChainMeasurement>& absolute = rest[k].absolute;
+      if (median_speed > 0 && r.dt > 0 && std::isfinite(r.dt))
+        absolute = ChainMeasurement{median_speed * r.dt, speed_sigma};
+      if (weak_ground(r) && r.ground->scale > 0) {
+        const ChainMeasurement plane{r.ground->scale,
+                                     std::max(r.ground->standard_error, options.weak_ground_sigma)};
+        absolute = absolute ? combined(*absolute, plane) : plane;
+      }
+    }
   }
   const std::vector<std::optional<double>> assumed = solve_scale_chain(rest, options.chain);
   for (std::size_t k = 0; k < unreached.size(); ++k) {
@@ -233,7 +248,7 @@ void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& o
     // Without a median speed, a pair without a plane of its own has its length from the run's
     // weak planes, by its ratios.
     unreached[k]->pose.scale_origin = weak_ground(*unreached[k]) ? ScaleOrigin::weak_ground
-                                      : median_speed             ? ScaleOrigin::sequence_speed
+                                      : median_speed > 0         ? ScaleOrigin::sequence_speed
                                                                  : ScaleOrigin::carried;
   }
 }

@@ -149,6 +149,25 @@ TEST(SequenceScales, WeakGroundPlanesStandInWhereNoConfidentOneReaches) {
   EXPECT_EQ(pairs[3].pose.scale_origin, ScaleOrigin::ground);
 }
 
+// After a stop, a run of 20 pairs that the car drove at half the sequence's median speed, tied by
+// their ratios, four of them on weak planes that say so (4 m). The median speed (8 m a pair) is
+// one assumption about the whole run and counts once, not 20 times: the run follows its planes
+// (about 4.8 m: sigma 0.3 once against four of 0.35), where its copies would outvote them (7.3).
+TEST(SequenceScales, TheMedianSpeedCountsOnceForARunNotOncePerPair) {
+  std::vector<PairReport> pairs;
+  for (std::size_t k = 0; k < 25; ++k) pairs.push_back(measured_pair(k));
+  for (std::size_t k = 0; k < 4; ++k) see_ground(pairs[k], 8.0);
+  pairs[4].pose.path = PosePath::stationary;
+  pairs[4].pose.pose.t.setZero();
+  for (std::size_t k = 6; k < 25; ++k) carry(pairs[k], 1.0, 30, true);
+  for (std::size_t k : {7, 12, 17, 22}) see_ground(pairs[k], 4.0, /*confident=*/false);
+  solve_sequence_scales(pairs, ScaleOptions{});
+  for (std::size_t k = 5; k < 25; ++k) {
+    EXPECT_GT(pairs[k].pose.pose.t.norm(), 4.0) << "pair " << k;
+    EXPECT_LT(pairs[k].pose.pose.t.norm(), 5.5) << "pair " << k;
+  }
+}
+
 // A window of two pairs 0 -> 1 -> 2 that see no road, as `edit` leaves them, after which the
 // automatic scale stage has processed the newer one.
 template <typename Edit>
