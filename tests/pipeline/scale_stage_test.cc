@@ -40,6 +40,16 @@ std::vector<PairReport> road_then_gap(std::size_t count, double gap_s) {
   return pairs;
 }
 
+// `count` measured pairs, the first four on the road at `length_m` a pair, pair 4 a stop.
+std::vector<PairReport> road_then_stop(std::size_t count, double length_m) {
+  std::vector<PairReport> pairs;
+  for (std::size_t k = 0; k < count; ++k) pairs.push_back(measured_pair(k));
+  for (std::size_t k = 0; k < 4; ++k) see_ground(pairs[k], length_m);
+  pairs[4].pose.path = PosePath::stationary;
+  pairs[4].pose.pose.t.setZero();
+  return pairs;
+}
+
 void carry(PairReport& pair, double ratio, int points, bool confident) {
   CarriedScale carried;
   carried.ratio = ratio;
@@ -75,11 +85,7 @@ TEST(SequenceScales, DropARatioThatNoVehicleCouldDrive) {
 // ratios; a gap
 // keeps the fallback; the stop stays still.
 TEST(SequenceScales, RunsNoGroundReachesTakeTheSequencesMedianSpeed) {
-  std::vector<PairReport> pairs;
-  for (std::size_t k = 0; k < 9; ++k) pairs.push_back(measured_pair(k));
-  for (std::size_t k = 0; k < 4; ++k) see_ground(pairs[k], 4.0);
-  pairs[4].pose.path = PosePath::stationary;
-  pairs[4].pose.pose.t.setZero();
+  std::vector<PairReport> pairs = road_then_stop(9, 4.0);
   pairs[6].dt = 2.0;  // twice as long, and measured so
   carry(pairs[6], 2.0, 40, true);
   pairs[8].dt = 30.0;
@@ -154,11 +160,7 @@ TEST(SequenceScales, WeakGroundPlanesStandInWhereNoConfidentOneReaches) {
 // one assumption about the whole run and counts once, not 20 times: the run follows its planes
 // (about 4.8 m: sigma 0.3 once against four of 0.35), where its copies would outvote them (7.3).
 TEST(SequenceScales, TheMedianSpeedCountsOnceForARunNotOncePerPair) {
-  std::vector<PairReport> pairs;
-  for (std::size_t k = 0; k < 25; ++k) pairs.push_back(measured_pair(k));
-  for (std::size_t k = 0; k < 4; ++k) see_ground(pairs[k], 8.0);
-  pairs[4].pose.path = PosePath::stationary;
-  pairs[4].pose.pose.t.setZero();
+  std::vector<PairReport> pairs = road_then_stop(25, 8.0);
   for (std::size_t k = 6; k < 25; ++k) carry(pairs[k], 1.0, 30, true);
   for (std::size_t k : {7, 12, 17, 22}) see_ground(pairs[k], 4.0, /*confident=*/false);
   solve_sequence_scales(pairs, ScaleOptions{});
