@@ -33,8 +33,9 @@ void BundleOptions::validate() const {
   if (sequence_max_iterations < 1)
     throw InputError("bundle.sequence_max_iterations", "must be at least 1");
   if (!(heuristic_rotation_sigma > 0) || !(heuristic_translation_sigma > 0) ||
-      !(stationary_translation_sigma_m > 0))
+      !(stationary_translation_sigma_m > 0) || !(weak_pair_rotation_sigma > 0))
     throw InputError("ba priors", "the priors' sigmas must be positive");
+  if (weak_pair_inliers < 0) throw InputError("bundle.weak_pair_inliers", "must not be negative");
   if (mode != BundleMode::off && !bundle_adjustment_available())
     throw InputError("--ba",
                      "this build has no bundle adjustment: install Ceres "
@@ -58,11 +59,16 @@ BundleAdjustmentSummary adjust_pairs(const std::vector<PairReport*>& pairs,
     inliers.push_back({matches[k], geometry ? &geometry->inliers : nullptr});
     const double length = pose.pose.t.norm();
     switch (pose.path) {
-      case PosePath::essential:
-        problem.length_priors.push_back(
-            {k, length,
-             std::max(options.solver.length_sigma * length, options.solver.min_length_sigma_m)});
+      case PosePath::essential: {
+        const double sigma_m =
+            std::max(options.solver.length_sigma * length, options.solver.min_length_sigma_m);
+        if (geometry && static_cast<int>(geometry->inliers.size()) < options.weak_pair_inliers)
+          problem.relative_priors.push_back(
+              {k, pose.pose, options.weak_pair_rotation_sigma, sigma_m});
+        else
+          problem.length_priors.push_back({k, length, sigma_m});
         break;
+      }
       case PosePath::stationary:  // the points decide its rotation
         problem.relative_priors.push_back(
             {k, pose.pose, kPi, options.stationary_translation_sigma_m});

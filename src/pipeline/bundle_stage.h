@@ -39,6 +39,13 @@ struct BundleOptions {
   // translation (metres).
   double heuristic_rotation_sigma = 0.2, heuristic_translation_sigma = 0.5;
   double stationary_translation_sigma_m = 0.05;
+  // A measured pair on fewer than weak_pair_inliers inliers is held by a prior on its two-view
+  // pose (rotation in radians; translation as its length prior's sigma): its few points leave
+  // it free to trade rotation for direction with the rest of the window (demo seed 1's 10.8 s
+  // gap, 18 inliers: 1.8 degrees and 0.6 degree off straight ahead measured, 4.7 and 20 after
+  // the adjustment, truth 0.3 and straight).
+  int weak_pair_inliers = 20;
+  double weak_pair_rotation_sigma = 0.01;
   // Throws InputError naming the option that is out of range, and for the window mode in a
   // build without Ceres.
   void validate() const;

@@ -182,7 +182,9 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
         {"triangulation", triangulation_json(o.bundle.triangulation)},
         {"heuristic_rotation_sigma", o.bundle.heuristic_rotation_sigma},
         {"heuristic_translation_sigma", o.bundle.heuristic_translation_sigma},
-        {"stationary_translation_sigma_m", o.bundle.stationary_translation_sigma_m}}},
+        {"stationary_translation_sigma_m", o.bundle.stationary_translation_sigma_m},
+        {"weak_pair_inliers", o.bundle.weak_pair_inliers},
+        {"weak_pair_rotation_sigma", o.bundle.weak_pair_rotation_sigma}}},
       {"mount", o.mount
                     ? json{{"height_m", o.mount->height_m}, {"down", vector_json(o.mount->down)}}
                     : json(nullptr)},
@@ -379,6 +381,8 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
   bundle.read("heuristic_rotation_sigma", ba.heuristic_rotation_sigma);
   bundle.read("heuristic_translation_sigma", ba.heuristic_translation_sigma);
   bundle.read("stationary_translation_sigma_m", ba.stationary_translation_sigma_m);
+  bundle.read("weak_pair_inliers", ba.weak_pair_inliers);
+  bundle.read("weak_pair_rotation_sigma", ba.weak_pair_rotation_sigma);
   bundle.finish();
   if (root.contains("mount") && !root.at("mount").is_null()) {
     ObjectReader mount = top.child("mount");
