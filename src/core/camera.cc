@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/pose.h"
 
 namespace matchloc {
 
@@ -39,6 +40,8 @@ void CameraMount::validate(const std::string& source) const {
     throw InputError(source, "the camera's mount height must be a positive number of metres");
   if (!down.allFinite() || !(down.norm() > 0))
     throw InputError(source, "the mount's down vector must be finite and non-zero");
+  if (!reference_from_camera.allFinite() || !(reference_from_camera.norm() < kPi))
+    throw InputError(source, "the mount's reference rotation must be finite and under 180 degrees");
 }
 
 }  // namespace matchloc

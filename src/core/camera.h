@@ -13,8 +13,14 @@ namespace matchloc {
 struct CameraMount {
   double height_m = 0;
   Eigen::Vector3d down = Eigen::Vector3d::UnitY();
-  // Throws InputError naming `source` unless the height is positive and finite and `down` is a
-  // finite non-zero vector.
+  // The rotation from the camera's frame to the frame its poses are reported in (a GPS/INS's,
+  // whose ground truth the runs are compared with), as a rotation vector in radians: zero for
+  // the camera's own. `matchloc calibrate` measures it; a run reports each relative pose as
+  // C (R, t) C^T. A tilt of a fraction of a degree between two frames that a rig's extrinsic
+  // calibrations put together turns every rotation's axis by as much (KITTI 07: 0.38 degrees).
+  Eigen::Vector3d reference_from_camera = Eigen::Vector3d::Zero();
+  // Throws InputError naming `source` unless the height is positive and finite, `down` is a
+  // finite non-zero vector and the reference rotation is finite and under pi.
   void validate(const std::string& source) const;
 };
 

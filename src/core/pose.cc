@@ -48,4 +48,14 @@ Eigen::Matrix3d rotation_about(const Eigen::Vector3d& axis, double angle) {
   return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
 }
 
+Eigen::Matrix3d rotation_from_vector(const Eigen::Vector3d& w) {
+  const double angle = w.norm();
+  return angle > 0 ? rotation_about(w, angle) : Eigen::Matrix3d::Identity();
+}
+
+Eigen::Vector3d rotation_vector(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
 }  // namespace matchloc

@@ -39,4 +39,8 @@ double rotation_angle(const Eigen::Matrix3d& R);
 // Rotation of `angle` radians about a unit `axis`.
 Eigen::Matrix3d rotation_about(const Eigen::Vector3d& axis, double angle);
 
+// A rotation vector (axis times angle, radians) as a matrix, and back (identity <-> zero).
+Eigen::Matrix3d rotation_from_vector(const Eigen::Vector3d& w);
+Eigen::Vector3d rotation_vector(const Eigen::Matrix3d& R);
+
 }  // namespace matchloc

@@ -255,6 +255,12 @@ std::vector<Pose> OdometryStream::relative_poses() const {
   std::vector<Pose> next_from_prev;
   for (const PairReport& pair : result_.pairs) next_from_prev.push_back(pair.pose.pose);
   for (const WindowPair& pair : window_.pairs()) next_from_prev.push_back(pair.report.pose.pose);
+  // In the mount's reference frame (CameraMount::reference_from_camera): C (R, t) C^T.
+  if (camera_.mount && !camera_.mount->reference_from_camera.isZero(0)) {
+    const Pose C{rotation_from_vector(camera_.mount->reference_from_camera),
+                 Eigen::Vector3d::Zero()};
+    for (Pose& pose : next_from_prev) pose = C * pose * C.inverse();
+  }
   return next_from_prev;
 }
 

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/pose.h"
 #include "io/sha256.h"
 
 namespace matchloc {
@@ -185,9 +186,11 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
         {"stationary_translation_sigma_m", o.bundle.stationary_translation_sigma_m},
         {"weak_pair_inliers", o.bundle.weak_pair_inliers},
         {"weak_pair_rotation_sigma", o.bundle.weak_pair_rotation_sigma}}},
-      {"mount", o.mount
-                    ? json{{"height_m", o.mount->height_m}, {"down", vector_json(o.mount->down)}}
-                    : json(nullptr)},
+      {"mount", o.mount ? json{{"height_m", o.mount->height_m},
+                               {"down", vector_json(o.mount->down)},
+                               {"reference_from_camera_deg",
+                                vector_json(o.mount->reference_from_camera * (180 / kPi))}}
+                        : json(nullptr)},
       {"mask",
        {{"detect_static_regions", o.mask.detect_static_regions},
         {"mask_path", o.mask.mask_path},
@@ -390,6 +393,9 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
     m.height_m = 0;
     mount.read("height_m", m.height_m);
     mount.read("down", m.down);
+    Eigen::Vector3d reference_deg = Eigen::Vector3d::Zero();
+    mount.read("reference_from_camera_deg", reference_deg);
+    m.reference_from_camera = reference_deg * (kPi / 180);
     mount.finish();
     o.mount = m;
   } else {

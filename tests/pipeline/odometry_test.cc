@@ -266,6 +266,31 @@ TEST(OdometryStream, EqualsTheBatchRunFrameByFrame) {
     EXPECT_EQ(streamed.pairs[k].pose.scale_origin, batch.pairs[k].pose.scale_origin) << k;
 }
 
+// A mount's reference rotation C turns every relative pose of the trajectory into C (R, t) C^T,
+// and changes nothing else: the pairs' reports stay in the camera's frame.
+TEST(Odometry, ReportsPosesInTheMountsReferenceFrame) {
+  const auto dir = write_synthetic("odometry-reference", 4, 6, 320, 240);
+  const io::Sequence sequence = io::read_sequences(dir.string(), {}).at(0);
+  OdometryOptions options = metric_scale_options();
+  options.mask.detect_static_regions = false;
+  const std::unique_ptr<Matcher> matcher = make_matcher("orb");
+  const OdometryResult camera_frame = run_odometry(sequence, *matcher, options);
+  const Eigen::Vector3d w = Eigen::Vector3d(0.5, -0.2, 0.3) * (kPi / 180);
+  options.mount->reference_from_camera = w;
+  const OdometryResult reference_frame = run_odometry(sequence, *matcher, options);
+  const Pose C{rotation_from_vector(w), Eigen::Vector3d::Zero()};
+  ASSERT_EQ(reference_frame.trajectory.size(), camera_frame.trajectory.size());
+  const std::vector<Pose>& a = camera_frame.trajectory.poses;
+  const std::vector<Pose>& b = reference_frame.trajectory.poses;
+  for (std::size_t i = 0; i + 1 < a.size(); ++i) {
+    const Pose expected = C * (a[i + 1].inverse() * a[i]) * C.inverse();
+    const Pose got = b[i + 1].inverse() * b[i];
+    EXPECT_TRUE(got.matrix().isApprox(expected.matrix(), 1e-9)) << "pair " << i;
+    EXPECT_EQ(reference_frame.pairs[i].pose.pose.matrix(),
+              camera_frame.pairs[i].pose.pose.matrix());
+  }
+}
+
 TEST(OdometryStream, RefusesFramesItCannotUse) {
   const auto dir = write_synthetic("odometry-stream-bad", 6, 2, 160, 120);
   const io::Sequence sequence = io::read_sequences(dir.string(), {}).at(0);
