@@ -1,10 +1,11 @@
-// `matchloc calibrate INPUT`: the camera's mount (height above the road, the road's normal)
-// from a sequence with ground truth, written into a camera.json.
+// `matchloc calibrate INPUT`: the camera's mount (height above the road, the road's normal, the
+// rotation to the ground truth's frame) from a sequence with ground truth, into a camera.json.
 #include <filesystem>
 #include <iostream>
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/pose.h"
 #include "matchers/factory.h"
 #include "pipeline/calibration.h"
 
@@ -12,15 +13,16 @@ namespace matchloc::cli {
 
 void add_calibrate_command(CLI::App& app) {
   struct Flags {
-    std::string input, out, matcher = "sift", format = "auto";
+    std::string input, out, matcher = "sift", format = "auto", frames;
     int every = 1, phase = 0;
     std::vector<double> down;
   };
   auto flags = std::make_shared<Flags>();
   CLI::App* command = app.add_subcommand(
       "calibrate",
-      "The camera's height above the road and the road's normal, from a sequence with ground "
-      "truth, into a camera.json that --scale-source ground|auto then uses");
+      "The camera's height above the road, the road's normal and the rotation from the camera's "
+      "frame to the ground truth's, from a sequence with ground truth, into a camera.json that "
+      "--scale-source ground|auto then uses and whose reference frame runs report poses in");
   command->add_option("input", flags->input, "A sequence with ground truth (any run input)")
       ->required();
   command->add_option("-o,--out", flags->out,
@@ -28,6 +30,8 @@ void add_calibrate_command(CLI::App& app) {
                       "where it has one)");
   command->add_option("--format", flags->format, "Input format, as for run")->capture_default_str();
   command->add_option("--matcher", flags->matcher, "Matcher")->capture_default_str();
+  command->add_option("--frames", flags->frames,
+                      "Only frames A:B of the input (B excluded; either end may be left out)");
   command->add_option("--every", flags->every, "Keep every N-th frame")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -45,6 +49,7 @@ void add_calibrate_command(CLI::App& app) {
     read.format = io::parse_input_format(flags->format);
     read.every = flags->every;
     read.phase = flags->phase;
+    if (!flags->frames.empty()) read.frames = io::parse_frame_range(flags->frames);
     const std::vector<io::Sequence> sequences = io::read_sequences(flags->input, read);
     if (sequences.size() != 1)
       throw InputError(flags->input, "calibrate takes one sequence, this input holds " +
@@ -69,7 +74,10 @@ void add_calibrate_command(CLI::App& app) {
     std::cout << "height " << calibration.mount.height_m << " m (spread "
               << 100 * calibration.height_spread << " % over " << calibration.height_pairs << " of "
               << calibration.pairs << " pairs), down [" << d.x() << ", " << d.y() << ", " << d.z()
-              << "] -> " << out << "\n";
+              << "]; reference_from_camera ["
+              << (calibration.mount.reference_from_camera * (180 / kPi)).transpose()
+              << "] deg (the pairs' mean rotation error " << calibration.rotation_error_before
+              << " -> " << calibration.rotation_error_after << " rad) -> " << out << "\n";
   });
 }
 

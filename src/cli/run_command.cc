@@ -117,7 +117,8 @@ void add_source_flags(CLI::App& command, RunRequest& request, RunFlags& flags) {
       "--fps", [&request](double fps) { request.read.fps = fps; },
       "Images: frame k at k / F s; video: the frame nearest each 1 / F s (default: every frame)");
   command.add_option("--camera", flags.camera,
-                     "Intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3] in pixels (replaces camera.json)");
+                     "Intrinsics fx,fy,cx,cy[,k1,k2,p1,p2,k3] in pixels, or a camera.json with "
+                     "them and a mount, as calibrate writes it (replaces the input's camera)");
 }
 
 void parse_run_flags(const CLI::App& command, const RunFlags& flags, RunRequest& request) {
@@ -129,7 +130,11 @@ void parse_run_flags(const CLI::App& command, const RunFlags& flags, RunRequest&
   if (given("--format")) request.read.format = io::parse_input_format(flags.format);
   // Bound by run and features only (demo's --frames is the synthetic sequence's length).
   if (!flags.frames.empty()) request.read.frames = io::parse_frame_range(flags.frames);
-  if (!flags.camera.empty()) request.read.camera = io::parse_camera_flag(flags.camera);
+  if (!flags.camera.empty()) {
+    request.read.camera = io::parse_camera_flag(flags.camera);
+    // A camera.json's mount (`matchloc calibrate`'s) is the run's; --camera-height may amend it.
+    if (request.read.camera->mount) request.odometry.mount = request.read.camera->mount;
+  }
   if (given("--output-format"))
     request.output_format = io::parse_trajectory_format(flags.output_format);
   if (given("--method"))

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "core/error.h"
+#include "core/pose.h"
 #include "io/sequence.h"
 #include "io/text.h"
 
@@ -43,20 +44,28 @@ int optional_size(const nlohmann::json& json, const std::string& path, const cha
   return static_cast<int>(value);
 }
 
-// "mount": {"height_m": 1.65, "down": [0, 1, 0]}; down defaults to +y.
+// mount[key] as three numbers, where it is there.
+std::optional<Eigen::Vector3d> vector_at(const nlohmann::json& mount, const std::string& path,
+                                         const char* key) {
+  const auto it = mount.find(key);
+  if (it == mount.end()) return std::nullopt;
+  if (!it->is_array() || it->size() != 3 ||
+      !std::all_of(it->begin(), it->end(), [](const auto& v) { return v.is_number(); }))
+    throw InputError(path, std::string("'mount.") + key + "' must be an array of three numbers");
+  return Eigen::Vector3d((*it)[0].get<double>(), (*it)[1].get<double>(), (*it)[2].get<double>());
+}
+
+// "mount": {"height_m": 1.65, "down": [0, 1, 0], "reference_from_camera_deg": [0.38, 0, 0]};
+// down defaults to +y, the reference rotation (a rotation vector in degrees) to none.
 CameraMount read_mount(const nlohmann::json& json, const std::string& path) {
   if (!json.is_object()) throw InputError(path, "'mount' must be an object with height_m");
   CameraMount mount;
   const std::optional<double> height = number_at(json, path, {"height_m"});
   if (!height) throw InputError(path, "'mount' needs 'height_m' (metres above the road)");
   mount.height_m = *height;
-  if (const auto it = json.find("down"); it != json.end()) {
-    if (!it->is_array() || it->size() != 3 ||
-        !std::all_of(it->begin(), it->end(), [](const auto& v) { return v.is_number(); }))
-      throw InputError(path, "'mount.down' must be an array of three numbers");
-    mount.down =
-        Eigen::Vector3d((*it)[0].get<double>(), (*it)[1].get<double>(), (*it)[2].get<double>());
-  }
+  if (const auto down = vector_at(json, path, "down")) mount.down = *down;
+  if (const auto reference = vector_at(json, path, "reference_from_camera_deg"))
+    mount.reference_from_camera = *reference * (kPi / 180);
   return mount;
 }
 
@@ -107,6 +116,10 @@ std::string camera_json_text(const Camera& camera) {
   if (camera.mount) {
     const Eigen::Vector3d& d = camera.mount->down;
     json["mount"] = {{"height_m", camera.mount->height_m}, {"down", {d.x(), d.y(), d.z()}}};
+    if (!camera.mount->reference_from_camera.isZero(0)) {
+      const Eigen::Vector3d r = camera.mount->reference_from_camera * (180 / kPi);
+      json["mount"]["reference_from_camera_deg"] = {r.x(), r.y(), r.z()};
+    }
   }
   return json.dump(2) + '\n';
 }
@@ -118,6 +131,7 @@ void write_camera_json(const std::string& path, const Camera& camera) {
 }
 
 Camera parse_camera_flag(const std::string& text) {
+  if (std::filesystem::path(text).extension() == ".json") return read_camera_json(text);
   const std::vector<std::string_view> fields = split(text, ',');
   if (fields.size() != 4 && fields.size() != 9) {
     throw InputError("--camera", "'" + text +

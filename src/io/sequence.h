@@ -129,8 +129,9 @@ std::vector<Sequence> read_sequences(const std::string& path, const ReadOptions&
 // Frames k with k % every == phase; throws InputError when every < 1 or phase is out of range.
 std::vector<std::size_t> subsample_indices(std::size_t count, int every, int phase);
 
-// --camera "fx,fy,cx,cy[,k1,k2,p1,p2,k3]" (pixels; distortion as OpenCV's); throws InputError
-// naming --camera for another count, a non-number or invalid values.
+// --camera "fx,fy,cx,cy[,k1,k2,p1,p2,k3]" (pixels; distortion as OpenCV's), or the path of a
+// camera.json (ending in .json: its intrinsics and mount, as read_camera_json reads them);
+// throws InputError naming --camera for another count, a non-number or invalid values.
 Camera parse_camera_flag(const std::string& text);
 std::string to_string(const Camera& camera);  // the same form, all nine values
 

@@ -636,6 +636,26 @@ TEST(Cli, PlainImageFolderRunsWithFpsAndCameraAndSaysSo) {
   EXPECT_EQ(slurp(fs::path(out) / "trajectory.txt"), slurp(dir / "again" / "trajectory.txt"));
 }
 
+// --camera FILE.json takes a camera.json's intrinsics and its mount, the reference rotation that
+// calibrate measures included, into the run (and its config.json); a missing file is bad input.
+TEST(Cli, CameraFileBringsItsMount) {
+  const fs::path dir = make_plain_folder("cli-camera-file", 4);
+  write_file(dir / "rig.json",
+             R"({"fx": 100, "fy": 101, "cx": 80, "cy": 60, "mount": {"height_m": 1.2,
+                 "down": [0, 1, 0], "reference_from_camera_deg": [0.4, 0, 0.1]}})");
+  const std::string out = (dir / "out").string();
+  const CliResult r = run_cli("run " + dir.string() + " --fps 2 --camera " +
+                              (dir / "rig.json").string() + " --no-static-mask -q -o " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json mount = nlohmann::json::parse(slurp(fs::path(out) / "config.json"))["mount"];
+  EXPECT_NEAR(mount["height_m"].get<double>(), 1.2, 1e-12);
+  EXPECT_NEAR(mount["reference_from_camera_deg"][0].get<double>(), 0.4, 1e-12);
+  EXPECT_NEAR(mount["reference_from_camera_deg"][2].get<double>(), 0.1, 1e-12);
+  expect_bad_input(run_cli("run " + dir.string() + " --fps 2 --camera " +
+                           (dir / "none.json").string() + " -q -o " + out),
+                   "none.json");
+}
+
 TEST(Cli, InputsWithoutImagesTimesOrFocalLengthAreBadInput) {
   const fs::path dir = matchloc::testing::temp_dir("cli-plain-bad");
   write_file(dir / "notes/readme.txt", "");

@@ -155,7 +155,8 @@ TEST(CameraJson, RoundTripsEveryField) {
   camera.dist = {-0.1, 0.02, 1e-4, -2e-4, 0.003};
   camera.width = 640;
   camera.height = 480;
-  camera.mount = CameraMount{1.65, Eigen::Vector3d(0.01, 0.99, 0.04)};
+  camera.mount =
+      CameraMount{1.65, Eigen::Vector3d(0.01, 0.99, 0.04), Eigen::Vector3d(0.0067, -0.0005, 0.001)};
   const std::string file = (testing::temp_dir("io-camera") / "camera.json").string();
   write_camera_json(file, camera);
   const Camera back = read_camera_json(file);
@@ -166,6 +167,8 @@ TEST(CameraJson, RoundTripsEveryField) {
   ASSERT_TRUE(back.mount);
   EXPECT_EQ(back.mount->height_m, 1.65);
   EXPECT_EQ(back.mount->down, camera.mount->down);
+  EXPECT_TRUE(
+      back.mount->reference_from_camera.isApprox(camera.mount->reference_from_camera, 1e-12));
   camera.mount.reset();  // no mount written, none read
   write_camera_json(file, camera);
   EXPECT_FALSE(read_camera_json(file).mount);
@@ -202,7 +205,13 @@ TEST(CameraJson, RejectsBadFiles) {
        {R"({"fx": 5, "fy": 5, "cx": 1, "cy": 1, "mount": {"height_m": 1, "down": [0, 1]}})",
         "'mount.down' must be an array of three numbers"},
        {R"({"fx": 5, "fy": 5, "cx": 1, "cy": 1, "mount": {"height_m": 1, "down": [0, 0, 0]}})",
-        "down vector must be finite and non-zero"}},
+        "down vector must be finite and non-zero"},
+       {R"({"fx": 5, "fy": 5, "cx": 1, "cy": 1, "mount": {"height_m": 1,
+            "reference_from_camera_deg": [0, 1]}})",
+        "'mount.reference_from_camera_deg' must be an array of three numbers"},
+       {R"({"fx": 5, "fy": 5, "cx": 1, "cy": 1, "mount": {"height_m": 1,
+            "reference_from_camera_deg": [0, 190, 0]}})",
+        "reference rotation must be finite and under 180 degrees"}},
       [&] { return read_camera_json(file.string()); });
   fs::remove(file);
   EXPECT_INPUT_ERROR(find_camera_file(file.parent_path().string()),

@@ -6,3 +6,4 @@ matchloc_test(test_run_config SOURCES run_config_test.cc DEPS matchloc_pipeline 
 matchloc_test(test_camera_estimation SOURCES camera_estimation_test.cc DEPS matchloc_pipeline matchloc_synth
   opencv_imgcodecs)
 matchloc_test(test_bundle_stage SOURCES bundle_stage_test.cc DEPS matchloc_pipeline)
+matchloc_test(test_calibration SOURCES calibration_test.cc DEPS matchloc_pipeline)
