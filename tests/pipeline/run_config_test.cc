@@ -118,6 +118,15 @@ TEST(RunConfig, BadFilesNameTheKey) {
       [&] { read_run_config(write("{\"bundle\": {\"sequence_max_iterations\": 0}}")); },
       {"config.json", "bundle.sequence_max_iterations"});
   testing::expect_input_error(
+      [&] { read_run_config(write("{\"bundle\": {\"weak_pair_inliers\": -1}}")); },
+      {"config.json", "bundle.weak_pair_inliers"});
+  testing::expect_input_error(
+      [&] {
+        read_run_config(
+            write("{\"mount\": {\"height_m\": 1.5, \"reference_from_camera_deg\": [0, 200, 0]}}"));
+      },
+      {"config.json", "reference rotation", "under 180 degrees"});
+  testing::expect_input_error(
       [&] { read_run_config(write("{\"scale\": {\"max_assumed_gap_s\": -1}}")); },
       {"config.json", "scale.max_assumed_gap_s"});
   testing::expect_input_error(
