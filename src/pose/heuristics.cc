@@ -193,11 +193,15 @@ std::optional<PairPose> interpolate_turn(const PairPose& continued, double dt,
     return std::nullopt;
   const double min_cos = std::cos(options.max_axis_deviation_deg * kDegree);
   if (rate.normalized().dot(before.rate.normalized()) < min_cos) return std::nullopt;
-  const Eigen::Vector3d mean = (before.rate + rate) / 2;
+  // The faster of the two rates, about their mean axis: a vehicle turns along an arc at a
+  // steady rate, and a pair on either side that straddles the turn's start or end averages
+  // straight driving in, while the pair between two turning pairs lies wholly inside the arc.
+  const Eigen::Vector3d axis = (before.rate + rate).normalized();
+  const double turn_rate = std::max(before.rate.norm(), rate.norm());
   PairPose result = continued;
   result.rule = NoOverlapRule::interpolated_turn;
-  result.pose = ahead(rotation_about(mean.normalized(), std::min(mean.norm() * dt, kPi)),
-                      continued.pose.t.norm(), options.heading);
+  result.pose = ahead(rotation_about(axis, std::min(turn_rate * dt, kPi)), continued.pose.t.norm(),
+                      options.heading);
   return result;
 }
 

@@ -62,9 +62,11 @@ std::string to_string(NoOverlapPolicy policy);
 //       such pairs closer than no rotation would and 3 further (turns that reversed within the
 //       pair: the synthetic u-turn swings out first); R_r improved slightly on the whole;
 //   interpolated_turn: a continued turn once the pair after it has measured the turn going on
-//       (about the same axis, the same way): the mean of the rates before and after it over the
-//       pair's whole dt. Demo seed 1's turn sped up from 23 to 55 degrees/s across a pair that
-//       no match survived (72.5 degrees; continued: 15.4; interpolated: 55.6);
+//       (about the same axis, the same way): the faster of the rates before and after it over
+//       the pair's whole dt, since a pair between two turning pairs lies inside the turn's arc,
+//       which either of them may straddle the start or end of. Demo seed 1's turn went from 23
+//       to 55 degrees/s across a pair that no match survived (72.5 degrees; continued: 15.4;
+//       the faster rate: 77.1; their mean, as before: 55.4);
 //   straight: no overlap and no turn in progress: no rotation (see decide_unmeasured).
 enum class NoOverlapRule { none, pi, pure_rotation, continued_turn, interpolated_turn, straight };
 std::string to_string(NoOverlapRule rule);
@@ -166,9 +168,9 @@ PairPose decide_unmeasured(const TwoViewResult& measured, double dt,
 
 // A continued turn (`continued`, dt seconds, its turn `before`) revised once the pair after it
 // (`after`) is known: where `after` measured a turn about an axis within max_axis_deviation_deg
-// of the turn before, the same way, at least min_turn_rate_deg_s, the pose turns at the mean of
-// both rates over all of dt (at most pi), its translation as long as before along `heading`;
-// rule interpolated_turn. Empty otherwise: the continued turn stands.
+// of the turn before, the same way, at least min_turn_rate_deg_s, the pose turns at the faster
+// of both rates, about their mean axis, over all of dt (at most pi), its translation as long as
+// before along `heading`; rule interpolated_turn. Empty otherwise: the continued turn stands.
 std::optional<PairPose> interpolate_turn(const PairPose& continued, double dt,
                                          const TurnInProgress& before, const RecentPair& after,
                                          const NoOverlapOptions& options);

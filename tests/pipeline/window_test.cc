@@ -154,7 +154,7 @@ WindowPair measuring_turn(std::size_t from, double degrees) {
 }
 
 // The turn continued across a pair that nothing measured is revised when the pair after it
-// measures the turn going on: the mean of the rates before and after, over its whole dt; not
+// measures the turn going on: the faster of the rates before and after, over its whole dt; not
 // across a gap.
 TEST(HeuristicStage, RevisesAContinuedTurnFromThePairAfterIt) {
   const HeuristicStage stage{HeuristicOptions{}};
@@ -176,7 +176,7 @@ TEST(HeuristicStage, RevisesAContinuedTurnFromThePairAfterIt) {
       EXPECT_NEAR(rotation_angle(revised.pose.R), 10 * kPi / 180, 1e-9);
     } else {
       EXPECT_EQ(revised.rule, NoOverlapRule::interpolated_turn);
-      EXPECT_NEAR(rotation_angle(revised.pose.R), 40 * kPi / 180, 1e-9);  // (10 + 30) / 2 x 2 s
+      EXPECT_NEAR(rotation_angle(revised.pose.R), 60 * kPi / 180, 1e-9);  // 30 degrees/s x 2 s
     }
   }
 }

@@ -99,7 +99,7 @@ TEST(NoOverlapRules, OverAGapTheTurnGoesOnForOnePairsInterval) {
   EXPECT_NEAR(rotation_angle(posed.pose.R), 30 * kDeg, 1e-9);
 }
 
-TEST(NoOverlapRules, AContinuedTurnTakesTheMeanOfTheRatesOnBothSides) {
+TEST(NoOverlapRules, AContinuedTurnTakesTheFasterOfTheRatesOnBothSides) {
   // 20 degrees/s before, a pair of 1.4 s that nothing measured, 50 degrees/s measured after.
   const std::vector<RecentPair> recent = {turning(20, 1)};
   const PairPose continued = decide_unmeasured(no_overlap(), 1.4, recent, HeuristicOptions{});
@@ -112,10 +112,19 @@ TEST(NoOverlapRules, AContinuedTurnTakesTheMeanOfTheRatesOnBothSides) {
   ASSERT_TRUE(revised);
   EXPECT_EQ(revised->rule, NoOverlapRule::interpolated_turn);
   EXPECT_EQ(revised->path, PosePath::no_overlap);
-  // 35 degrees/s over all of its 1.4 s, where the continued turn stopped after 1 s (20).
+  // 50 degrees/s over all of its 1.4 s, where the continued turn stopped after 1 s (20).
   EXPECT_NEAR(rotation_angle(continued.pose.R), 20 * kDeg, 1e-9);
-  EXPECT_LT(rotation_error(revised->pose.R, rotation_about(Eigen::Vector3d::UnitY(), 49 * kDeg)),
+  EXPECT_LT(rotation_error(revised->pose.R, rotation_about(Eigen::Vector3d::UnitY(), 70 * kDeg)),
             1e-9);
+  // The faster rate before it, the slower after: the same.
+  const std::vector<RecentPair> fast = {turning(50, 1)};
+  const std::optional<TurnInProgress> fast_before = turn_in_progress(fast, options);
+  ASSERT_TRUE(fast_before);
+  const std::optional<PairPose> slowing =
+      interpolate_turn(decide_unmeasured(no_overlap(), 1.4, fast, HeuristicOptions{}), 1.4,
+                       *fast_before, turning(20, 1), options);
+  ASSERT_TRUE(slowing);
+  EXPECT_NEAR(rotation_angle(slowing->pose.R), 70 * kDeg, 1e-9);
   EXPECT_NEAR((revised->pose.inverse().t - Eigen::Vector3d(0, 0, 10)).norm(), 0, 1e-9);
   // A turn the other way after it, a pitch, a straight pair or one that itself measured
   // nothing leave the continued turn as it was.
