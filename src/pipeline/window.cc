@@ -37,7 +37,7 @@ HeuristicStage::HeuristicStage(const HeuristicOptions& options) : options_(optio
   options_.validate();
 }
 
-void HeuristicStage::process(FrameWindow& window, const Camera&) const {
+void HeuristicStage::process(FrameWindow& window, const Camera& camera) const {
   auto& pairs = window.pairs();
   std::vector<RecentPair> recent;
   for (std::size_t k = 0; k + 1 < pairs.size(); ++k) {
@@ -45,7 +45,10 @@ void HeuristicStage::process(FrameWindow& window, const Camera&) const {
     recent.push_back({before.pose.pose.R, before.dt, before.pose.path, before.pose.rule});
   }
   PairReport& pair = pairs.back().report;
-  pair.pose = decide_unmeasured(pair.two_view, pair.dt, recent, options_);
+  // Over a gap the distance driven explains a lost overlap: no turn is bounded from below there.
+  const double field_of_view = field_of_view_about(camera, options_.no_overlap.axis);
+  pair.pose =
+      decide_unmeasured(pair.two_view, pair.dt, recent, options_, pair.gap ? 0.0 : field_of_view);
   // The pair before, where a turn was continued across it, now that this one shows the turn
   // going on (not across a gap: a car's turn over tens of seconds is no constant rate).
   if (options_.no_overlap.policy == NoOverlapPolicy::paper || recent.empty()) return;
@@ -56,7 +59,7 @@ void HeuristicStage::process(FrameWindow& window, const Camera&) const {
   const std::optional<PairPose> revised =
       before ? interpolate_turn(previous.pose, previous.dt, *before,
                                 {pair.pose.pose.R, pair.dt, pair.pose.path, pair.pose.rule},
-                                options_.no_overlap)
+                                options_.no_overlap, field_of_view)
              : std::nullopt;
   if (revised) previous.pose = *revised;
 }

@@ -76,6 +76,9 @@ void NoOverlapOptions::validate() const {
     throw InputError("no-overlap options", "the turn rate minimum must be positive");
   if (!(max_axis_deviation_deg >= 0 && max_axis_deviation_deg <= 180))
     throw InputError("no-overlap options", "the turn axis deviation must be in [0, 180] degrees");
+  if (!(lost_overlap_fov_fraction >= 0 && lost_overlap_fov_fraction <= 1))
+    throw InputError("no-overlap options",
+                     "the lost overlap's fraction of the field of view must be in [0, 1]");
 }
 
 void HeuristicOptions::validate() const {
@@ -151,8 +154,16 @@ std::optional<TurnInProgress> turn_in_progress(const std::vector<RecentPair>& re
   return TurnInProgress{turned / seconds, seconds / static_cast<double>(n)};
 }
 
+double field_of_view_about(const Camera& camera, const Eigen::Vector3d& axis) {
+  const bool vertical = std::abs(axis.y()) >= std::abs(axis.x());
+  const double extent = vertical ? camera.width : camera.height;
+  const double focal = vertical ? camera.fx : camera.fy;
+  return extent > 0 && focal > 0 ? 2 * std::atan(extent / (2 * focal)) : 0.0;
+}
+
 PairPose decide_unmeasured(const TwoViewResult& measured, double dt,
-                           const std::vector<RecentPair>& recent, const HeuristicOptions& options) {
+                           const std::vector<RecentPair>& recent, const HeuristicOptions& options,
+                           double field_of_view) {
   PairPose result = apply_heuristics(measured, dt, options);
   const NoOverlapOptions& no = options.no_overlap;
   if (result.rule == NoOverlapRule::none || no.policy == NoOverlapPolicy::paper) return result;
@@ -166,7 +177,8 @@ PairPose decide_unmeasured(const TwoViewResult& measured, double dt,
     result.pose = ahead(rotation->R, no.rotation_translation_fraction * magnitude, no.heading);
   } else if (const std::optional<TurnInProgress> turn = turn_in_progress(recent, no)) {
     // The turn goes on at its rate, for one of its pairs' intervals at most: never past pi.
-    const double angle = turn->rate.norm() * std::clamp(dt, 0.0, turn->pair_s);
+    const double angle = std::max(turn->rate.norm() * std::clamp(dt, 0.0, turn->pair_s),
+                                  no.lost_overlap_fov_fraction * field_of_view);
     result.rule = NoOverlapRule::continued_turn;
     result.pose =
         ahead(rotation_about(turn->rate.normalized(), std::min(angle, kPi)), magnitude, no.heading);
@@ -183,7 +195,7 @@ PairPose decide_unmeasured(const TwoViewResult& measured, double dt,
 
 std::optional<PairPose> interpolate_turn(const PairPose& continued, double dt,
                                          const TurnInProgress& before, const RecentPair& after,
-                                         const NoOverlapOptions& options) {
+                                         const NoOverlapOptions& options, double field_of_view) {
   if (continued.rule != NoOverlapRule::continued_turn || !rotation_is_evidence(after) ||
       after.rule != NoOverlapRule::none || !(after.dt > 0) || !(dt > 0))
     return std::nullopt;
@@ -200,8 +212,9 @@ std::optional<PairPose> interpolate_turn(const PairPose& continued, double dt,
   const double turn_rate = std::max(before.rate.norm(), rate.norm());
   PairPose result = continued;
   result.rule = NoOverlapRule::interpolated_turn;
-  result.pose = ahead(rotation_about(axis, std::min(turn_rate * dt, kPi)), continued.pose.t.norm(),
-                      options.heading);
+  const double angle = std::max(turn_rate * dt, options.lost_overlap_fov_fraction * field_of_view);
+  result.pose =
+      ahead(rotation_about(axis, std::min(angle, kPi)), continued.pose.t.norm(), options.heading);
   return result;
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/camera.h"
 #include "core/pose.h"
 #include "pose/two_view.h"
 
@@ -95,6 +96,11 @@ struct NoOverlapOptions {
   int turn_pairs = 1;
   double min_turn_rate_deg_s = 2.0;
   double max_axis_deviation_deg = 30.0;
+  // continued_turn and interpolated_turn: a pair that lost the overlap in a turn turned at least
+  // this fraction of the camera's field of view about the turn's axis (where it is known), as
+  // its neighbours, turning slower, kept theirs (on the synthetic seeds and demos measured pairs
+  // turned up to 0.82 of it, those that lost it 0.64-1.05). 0: no bound.
+  double lost_overlap_fov_fraction = 0.6;
   void validate() const;
 };
 
@@ -163,8 +169,14 @@ std::optional<TurnInProgress> turn_in_progress(const std::vector<RecentPair>& re
 // pairs' mean interval (a turn lasts seconds; over a gap of 40 s the car does not turn at the
 // same rate all along: demo seed 4's gap of 47 s turned 51 degrees, one pair's worth), else
 // straight on.
+// `field_of_view` (rad) is the camera's about the turn axis (field_of_view_about; 0: unknown).
 PairPose decide_unmeasured(const TwoViewResult& measured, double dt,
-                           const std::vector<RecentPair>& recent, const HeuristicOptions& options);
+                           const std::vector<RecentPair>& recent, const HeuristicOptions& options,
+                           double field_of_view = 0);
+
+// The angle the camera's image spans about `axis` (camera frame): its width for an axis nearer
+// y, its height for one nearer x; 0 where the image size or the focal length is unknown.
+double field_of_view_about(const Camera& camera, const Eigen::Vector3d& axis);
 
 // A continued turn (`continued`, dt seconds, its turn `before`) revised once the pair after it
 // (`after`) is known: where `after` measured a turn about an axis within max_axis_deviation_deg
@@ -173,6 +185,6 @@ PairPose decide_unmeasured(const TwoViewResult& measured, double dt,
 // before along `heading`; rule interpolated_turn. Empty otherwise: the continued turn stands.
 std::optional<PairPose> interpolate_turn(const PairPose& continued, double dt,
                                          const TurnInProgress& before, const RecentPair& after,
-                                         const NoOverlapOptions& options);
+                                         const NoOverlapOptions& options, double field_of_view = 0);
 
 }  // namespace matchloc

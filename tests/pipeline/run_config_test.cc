@@ -123,6 +123,12 @@ TEST(RunConfig, BadFilesNameTheKey) {
   testing::expect_input_error(
       [&] {
         read_run_config(
+            write("{\"heuristics\": {\"no_overlap\": {\"lost_overlap_fov_fraction\": 1.5}}}"));
+      },
+      {"config.json", "field of view", "[0, 1]"});
+  testing::expect_input_error(
+      [&] {
+        read_run_config(
             write("{\"mount\": {\"height_m\": 1.5, \"reference_from_camera_deg\": [0, 200, 0]}}"));
       },
       {"config.json", "reference rotation", "under 180 degrees"});

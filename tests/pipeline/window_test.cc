@@ -153,6 +153,17 @@ WindowPair measuring_turn(std::size_t from, double degrees) {
   return p;
 }
 
+// A turn measured at 10 degrees/s, then a pair of 2 s (or a gap of 30 s) that nothing measured,
+// through the stage.
+FrameWindow across_a_lost_overlap(const HeuristicStage& stage, const Camera& camera, bool gap) {
+  FrameWindow window(stage.window_frames());
+  window.start(frame(0));
+  window.push(frame(1), measured_turn(0, 10));
+  window.push(frame(2), unmeasured(1, gap ? 30.0 : 2.0, gap));
+  stage.process(window, camera);
+  return window;
+}
+
 // The turn continued across a pair that nothing measured is revised when the pair after it
 // measures the turn going on: the faster of the rates before and after, over its whole dt; not
 // across a gap.
@@ -160,11 +171,7 @@ TEST(HeuristicStage, RevisesAContinuedTurnFromThePairAfterIt) {
   const HeuristicStage stage{HeuristicOptions{}};
   const Camera camera;
   for (const bool gap : {false, true}) {
-    FrameWindow window(stage.window_frames());
-    window.start(frame(0));
-    window.push(frame(1), measured_turn(0, 10));
-    window.push(frame(2), unmeasured(1, gap ? 30.0 : 2.0, gap));
-    stage.process(window, camera);
+    FrameWindow window = across_a_lost_overlap(stage, camera, gap);
     EXPECT_EQ(window.pairs().back().report.pose.rule, NoOverlapRule::continued_turn);
     EXPECT_NEAR(rotation_angle(window.pairs().back().report.pose.pose.R), 10 * kPi / 180, 1e-9);
     window.push(frame(3), measuring_turn(2, 30));
@@ -178,6 +185,23 @@ TEST(HeuristicStage, RevisesAContinuedTurnFromThePairAfterIt) {
       EXPECT_EQ(revised.rule, NoOverlapRule::interpolated_turn);
       EXPECT_NEAR(rotation_angle(revised.pose.R), 60 * kPi / 180, 1e-9);  // 30 degrees/s x 2 s
     }
+  }
+}
+
+// With the camera's field of view known, a continued turn that lost the overlap turns at least
+// 0.6 of it; not across a gap, where the distance driven explains the lost overlap.
+TEST(HeuristicStage, BoundsATurnThatLostTheOverlapByTheFieldOfViewExceptOverAGap) {
+  const HeuristicStage stage{HeuristicOptions{}};
+  Camera camera;
+  camera.fx = camera.fy = 448;
+  camera.width = 640;
+  camera.height = 480;
+  const double bound = 0.6 * 2 * std::atan(320.0 / 448);  // 42.6 degrees
+  for (const bool gap : {false, true}) {
+    FrameWindow window = across_a_lost_overlap(stage, camera, gap);
+    const PairPose& continued = window.pairs().back().report.pose;
+    EXPECT_EQ(continued.rule, NoOverlapRule::continued_turn);
+    EXPECT_NEAR(rotation_angle(continued.pose.R), gap ? 10 * kPi / 180 : bound, 1e-9);
   }
 }
 

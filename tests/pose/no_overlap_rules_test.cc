@@ -91,6 +91,53 @@ TEST(NoOverlapRules, NoOverlapDuringASteadyTurnContinuesItAtItsRate) {
   EXPECT_NEAR(rotation_angle(one.pose.R), 12 * kDeg, 1e-9);
 }
 
+TEST(NoOverlapRules, ATurnThatLostTheOverlapTurnedAtLeastAFractionOfTheFieldOfView) {
+  Camera camera;
+  camera.fx = camera.fy = 448;
+  camera.width = 640;
+  camera.height = 480;
+  const double horizontal = 2 * std::atan(320.0 / 448), vertical = 2 * std::atan(240.0 / 448);
+  EXPECT_NEAR(field_of_view_about(camera, Eigen::Vector3d::UnitY()), horizontal, 1e-12);
+  EXPECT_NEAR(field_of_view_about(camera, -Eigen::Vector3d::UnitY()), horizontal, 1e-12);
+  EXPECT_NEAR(field_of_view_about(camera, Eigen::Vector3d::UnitX()), vertical, 1e-12);
+  EXPECT_EQ(field_of_view_about(Camera{}, Eigen::Vector3d::UnitY()), 0.0);  // size unknown
+
+  // 20 degrees/s for 1 s, then a pair of 1.4 s that nothing measured: continued for 1 s, 20
+  // degrees, but losing the overlap of a 71 degree view takes at least 0.6 of it.
+  const std::vector<RecentPair> recent = {turning(20, 1)};
+  const HeuristicOptions options;
+  ASSERT_DOUBLE_EQ(options.no_overlap.lost_overlap_fov_fraction, 0.6);
+  const PairPose bounded = decide_unmeasured(no_overlap(), 1.4, recent, options, horizontal);
+  EXPECT_EQ(bounded.rule, NoOverlapRule::continued_turn);
+  EXPECT_LT(
+      rotation_error(bounded.pose.R, rotation_about(Eigen::Vector3d::UnitY(), 0.6 * horizontal)),
+      1e-9);
+  // The field of view unknown, or the bound off: the rate alone.
+  EXPECT_NEAR(rotation_angle(decide_unmeasured(no_overlap(), 1.4, recent, options).pose.R),
+              20 * kDeg, 1e-9);
+  HeuristicOptions unbounded;
+  unbounded.no_overlap.lost_overlap_fov_fraction = 0;
+  EXPECT_NEAR(
+      rotation_angle(decide_unmeasured(no_overlap(), 1.4, recent, unbounded, horizontal).pose.R),
+      20 * kDeg, 1e-9);
+  // A turn fast enough turns further than the bound: the rate's.
+  const std::vector<RecentPair> fast = {turning(60, 1)};
+  EXPECT_NEAR(
+      rotation_angle(decide_unmeasured(no_overlap(), 1.4, fast, options, horizontal).pose.R),
+      60 * kDeg, 1e-9);
+  // Interpolated between 20 and 25 degrees/s over 1.4 s: 35 degrees, below the bound.
+  const std::optional<TurnInProgress> before = turn_in_progress(recent, options.no_overlap);
+  ASSERT_TRUE(before);
+  const std::optional<PairPose> interpolated =
+      interpolate_turn(bounded, 1.4, *before, turning(25, 1), options.no_overlap, horizontal);
+  ASSERT_TRUE(interpolated);
+  EXPECT_NEAR(rotation_angle(interpolated->pose.R), 0.6 * horizontal, 1e-9);
+  EXPECT_NEAR(
+      rotation_angle(
+          interpolate_turn(bounded, 1.4, *before, turning(25, 1), options.no_overlap)->pose.R),
+      35 * kDeg, 1e-9);
+}
+
 TEST(NoOverlapRules, OverAGapTheTurnGoesOnForOnePairsInterval) {
   // 20 degrees/s in pairs of 1.5 s, then a gap of 40 s: 30 degrees, not 800.
   const std::vector<RecentPair> recent = {turning(20, 1.5)};
@@ -215,7 +262,8 @@ TEST(NoOverlapRules, NamesAndOptionsOutOfRange) {
            [](NoOverlapOptions& o) { o.rotation_translation_fraction = -0.1; },
            [](NoOverlapOptions& o) { o.turn_pairs = 0; },
            [](NoOverlapOptions& o) { o.min_turn_rate_deg_s = 0; },
-           [](NoOverlapOptions& o) { o.max_axis_deviation_deg = std::nan(""); }}) {
+           [](NoOverlapOptions& o) { o.max_axis_deviation_deg = std::nan(""); },
+           [](NoOverlapOptions& o) { o.lost_overlap_fov_fraction = 1.2; }}) {
     HeuristicOptions options;
     change(options.no_overlap);
     EXPECT_THROW(options.validate(), InputError);
