@@ -3,8 +3,10 @@
 # frames 0-159, every EVERY-th (10: at 1 Hz, 16 frames; sift, the mean speed), `matchloc run`
 # against `matchloc.run(...)` from Debian's python3, each REPEATS times in turn; prints the median
 # wall times and their ratio. Python twice: a fresh interpreter per run (its start, NumPy's
-# import and the module's load included), and the call alone in a session that has imported
-# both, as a user's has (the CLI's wall time includes its own libraries' load).
+# import and the module's load included; also less the bare interpreter's own start,
+# `python3 -c pass`, which any Python user pays before matchloc does anything), and the call
+# alone in a session that has imported both, as a user's has (the CLI's wall time includes its
+# own libraries' load).
 #
 # usage: bench/python_overhead.sh [BUILD_DIR] [REPEATS] [EVERY]   (default: build 3 10)
 set -euo pipefail
@@ -25,11 +27,12 @@ seconds() {
   "$@" > /dev/null 2>&1
   awk -v a="$start" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.3f", b - a }'
 }
-cli=() python=() session=()
+cli=() python=() session=() bare=()
 for ((i = 0; i < repeats; i++)); do
   cli+=("$(seconds "$build/bin/matchloc" run "$kitti" --every "$every" --speed 6.08 -q -o "$work/cli")")
   python+=("$(seconds env PYTHONPATH="$build/python" /usr/bin/python3 -c \
     "import matchloc; matchloc.run('$kitti', '$work/py', every=$every, speed=6.08)")")
+  bare+=("$(seconds /usr/bin/python3 -c pass)")
   session+=("$(PYTHONPATH="$build/python" /usr/bin/python3 -c "
 import time, numpy, matchloc
 start = time.perf_counter()
@@ -38,7 +41,10 @@ print(f'{time.perf_counter() - start:.3f}')")")
 done
 median() { printf '%s\n' "$@" | sort -g | sed -n "$(( ($# + 1) / 2 ))p"; }
 c=$(median "${cli[@]}") p=$(median "${python[@]}") q=$(median "${session[@]}")
+b=$(median "${bare[@]}")
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.4f", a / b }'; }
+net=$(awk -v a="$p" -v b="$b" 'BEGIN { printf "%.3f", a - b }')
 echo "KITTI 07 every $every, sift, $(nproc) cores, median of $repeats: CLI ${c} s;" \
   "Python, fresh interpreter ${p} s (Python / CLI = $(ratio "$p" "$c"));" \
+  "less the bare interpreter's start (${b} s) ${net} s (Python / CLI = $(ratio "$net" "$c"));" \
   "matchloc.run in a session ${q} s (Python / CLI = $(ratio "$q" "$c"))"
