@@ -171,6 +171,7 @@ json run_config_json(const RunRequest& request, const std::string& weights_file)
         {"assumed_sigma", sc.assumed_sigma},
         {"whole_sequence", sc.whole_sequence},
         {"max_assumed_gap_s", sc.max_assumed_gap_s},
+        {"max_lateral_acceleration", sc.max_lateral_acceleration},
         {"prior_sigma", sc.prior_sigma},
         {"max_speed_change", sc.max_speed_change},
         {"window_frames", sc.window_frames}}},
@@ -371,6 +372,7 @@ RunRequest run_config_from_json(const json& root, const std::string& path) {
   scale.read("assumed_sigma", sc.assumed_sigma);
   scale.read("whole_sequence", sc.whole_sequence);
   scale.read("max_assumed_gap_s", sc.max_assumed_gap_s);
+  scale.read("max_lateral_acceleration", sc.max_lateral_acceleration);
   scale.read("prior_sigma", sc.prior_sigma);
   scale.read("max_speed_change", sc.max_speed_change);
   scale.read("window_frames", sc.window_frames);

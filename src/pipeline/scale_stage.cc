@@ -29,6 +29,15 @@ bool long_gap(const PairReport& r, const ScaleOptions& o) {
 bool confident_ground(const PairReport& r) { return r.ground && r.ground->confident; }
 bool weak_ground(const PairReport& r) { return r.ground && r.ground->weak; }
 
+// An assumed speed no faster than a vehicle turning at the pair's rate drives
+// (ScaleOptions::max_lateral_acceleration: v = a / omega). Not over a gap: there the turn may
+// have been a corner and the rest straight road.
+double turning_speed(double speed, const PairReport& r, const ScaleOptions& o) {
+  const double angle = rotation_angle(r.pose.pose.R);
+  if (r.gap || !(r.dt > 0) || !std::isfinite(r.dt) || !(angle > 0)) return speed;
+  return std::min(speed, o.max_lateral_acceleration * r.dt / angle);
+}
+
 // Two independent measurements of one length as one (inverse-variance mean of the logarithms).
 ChainMeasurement combined(const ChainMeasurement& a, const ChainMeasurement& b) {
   const double wa = 1 / (a.sigma * a.sigma), wb = 1 / (b.sigma * b.sigma);
@@ -97,6 +106,8 @@ void ScaleOptions::validate() const {
       !(weak_ground_sigma > 0) || !(assumed_sigma > 0) || !(prior_sigma > 0))
     throw InputError("scale options", "the sigmas must be positive");
   if (!(max_speed_change > 1)) throw InputError("scale.max_speed_change", "must be above 1");
+  if (!(max_lateral_acceleration > 0))
+    throw InputError("scale.max_lateral_acceleration", "must be positive");
   if (!(max_assumed_gap_s >= 0))
     throw InputError("scale.max_assumed_gap_s", "must not be negative");
   if (window_frames < 3) throw InputError("scale.window_frames", "must be at least 3");
@@ -233,7 +244,7 @@ void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& o
       const PairReport& r = *unreached[k];
       std::optional<ChainMeasurement>& absolute = rest[k].absolute;
       if (median_speed > 0 && r.dt > 0 && std::isfinite(r.dt))
-        absolute = ChainMeasurement{median_speed * r.dt, speed_sigma};
+        absolute = ChainMeasurement{turning_speed(median_speed, r, options) * r.dt, speed_sigma};
       if (weak_ground(r) && r.ground->scale > 0) {
         const ChainMeasurement plane{r.ground->scale,
                                      std::max(r.ground->standard_error, options.weak_ground_sigma)};

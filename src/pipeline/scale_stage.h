@@ -41,6 +41,11 @@ struct ScaleOptions {
   // and demos 1-5 every measured gap up to 20 s came closer (demo seed 1's 10.8 s: 10 -> 101 m,
   // truth 132), while of those of 27-45 s three were 1.8-4.4 times too long (the car slowed).
   double max_assumed_gap_s = 20;
+  // The sequence's median speed, where a pair that is no gap takes it, is held to what a
+  // vehicle turning at the pair's measured rate drives: v <= a / omega, at this lateral
+  // acceleration (m/s^2; about 0.45 g, the top of everyday driving). The median is a straight
+  // road's speed: demo seed 1's turns of 40-56 degrees a second came out twice their length.
+  double max_lateral_acceleration = 4.5;
   std::size_t window_frames = 8;  // the window the automatic source solves over, at least 3
   void validate() const;
 };
@@ -66,8 +71,8 @@ class ScaleStage final : public PairStage {
 
 // The lengths of all of a sequence's pairs solved from the evidence the scale stage left on them
 // (ScaleOptions::whole_sequence). Runs that no confident ground plane reaches take the
-// sequence's median metric speed and their own weak planes (weak_ground_sigma), shaped by their
-// ratios; pairs nothing reaches keep their lengths.
+// sequence's median metric speed (no faster than their turns allow) and their own weak planes
+// (weak_ground_sigma), shaped by their ratios; pairs nothing reaches keep their lengths.
 void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& options);
 
 }  // namespace matchloc

@@ -142,6 +142,9 @@ TEST(RunConfig, BadFilesNameTheKey) {
       [&] { read_run_config(write("{\"scale\": {\"max_assumed_gap_s\": -1}}")); },
       {"config.json", "scale.max_assumed_gap_s"});
   testing::expect_input_error(
+      [&] { read_run_config(write("{\"scale\": {\"max_lateral_acceleration\": 0}}")); },
+      {"config.json", "scale.max_lateral_acceleration"});
+  testing::expect_input_error(
       [&] { read_run_config(write("{\"camera_estimation\": {\"max_pairs\": 3}}")); },
       {"config.json", "camera_estimation.max_pairs"});
   testing::expect_input_error(

@@ -170,6 +170,26 @@ TEST(SequenceScales, TheMedianSpeedCountsOnceForARunNotOncePerPair) {
   }
 }
 
+// A pair turning at `rate` radians a second about the vertical.
+void turn(PairReport& pair, double rate) {
+  pair.pose.pose.R = rotation_about(Eigen::Vector3d::UnitY(), rate * pair.dt);
+}
+
+// After a stop, a pair that turns 1 radian in its second takes no more than the 4.5 m/s a car
+// drives a turn at 4.5 m/s^2 (v = a / omega), not the 10 m/s the straight road before gave.
+TEST(SequenceScales, AnAssumedSpeedIsNoFasterThanTheTurnAllows) {
+  std::vector<PairReport> pairs = road_then_stop(6, 10.0);
+  turn(pairs[5], 1.0);
+  solve_sequence_scales(pairs, ScaleOptions{});
+  EXPECT_EQ(pairs[5].pose.scale_origin, ScaleOrigin::sequence_speed);
+  EXPECT_NEAR(pairs[5].pose.pose.t.norm(), 4.5, 1e-6);
+  ScaleOptions gentle;
+  gentle.max_lateral_acceleration = 20;  // 20 m/s in this turn: the median speed stands
+  pairs[5].pose.pose.t = Eigen::Vector3d(0, 0, -10);
+  solve_sequence_scales(pairs, gentle);
+  EXPECT_NEAR(pairs[5].pose.pose.t.norm(), 10.0, 1e-6);
+}
+
 // A window of two pairs 0 -> 1 -> 2 that see no road, as `edit` leaves them, after which the
 // automatic scale stage has processed the newer one.
 template <typename Edit>
