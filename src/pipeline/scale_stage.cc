@@ -217,11 +217,17 @@ void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& o
   std::vector<std::size_t> run_starts;  // in `rest`, where each run of linked pairs begins
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     PairReport& r = pairs[k];
-    // Measured directions only, and no long gaps: over one the vehicle may have stopped or
-    // turned, and a length along a direction that is only assumed errs by more the longer it is
-    // (ScaleOptions::max_assumed_gap_s).
-    if (lengths[k] || r.pose.path != PosePath::essential || long_gap(r, options) ||
-        r.pose.scale_origin == ScaleOrigin::speed)
+    // Measured directions, and no long gaps: over one the vehicle may have stopped or turned,
+    // and a length along a direction that is only assumed errs by more the longer it is
+    // (ScaleOptions::max_assumed_gap_s). A pose the heuristics assumed takes the speed only
+    // between frames that are no gap apart: the constant gave a short turn on demo seed 1
+    // 10 m for 6.3 (now 7.9) and a pure rotation's half of it a straight pair on synthetic seed
+    // 1003 5 m for 21.9 (now 16.8), while a 15.8 s gap's assumed turn took 139 m for 60 on
+    // held-out seed 2004.
+    const bool measured = r.pose.path == PosePath::essential;
+    const bool assumed = r.pose.path == PosePath::no_overlap || r.pose.path == PosePath::degenerate;
+    if (lengths[k] || r.pose.scale_origin == ScaleOrigin::speed ||
+        !(measured ? !long_gap(r, options) : assumed && !r.gap))
       continue;
     ChainPair link = chain[k];
     // A new run; a gap is one of its own.

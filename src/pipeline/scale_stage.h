@@ -72,7 +72,8 @@ class ScaleStage final : public PairStage {
 // The lengths of all of a sequence's pairs solved from the evidence the scale stage left on them
 // (ScaleOptions::whole_sequence). Runs that no confident ground plane reaches take the
 // sequence's median metric speed (no faster than their turns allow) and their own weak planes
-// (weak_ground_sigma), shaped by their ratios; pairs nothing reaches keep their lengths.
+// (weak_ground_sigma), shaped by their ratios; so do the poses the heuristics assumed between
+// frames no gap apart. Pairs nothing reaches keep their lengths.
 void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& options);
 
 }  // namespace matchloc

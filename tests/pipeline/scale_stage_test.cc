@@ -190,6 +190,21 @@ TEST(SequenceScales, AnAssumedSpeedIsNoFasterThanTheTurnAllows) {
   EXPECT_NEAR(pairs[5].pose.pose.t.norm(), 10.0, 1e-6);
 }
 
+// A pose the heuristics assumed between frames a second apart takes the median speed (4 m/s)
+// like a measured one, not the 10 m constant; one across an 8 s gap keeps the constant.
+TEST(SequenceScales, AnAssumedPoseTakesTheMedianSpeedWhereNoGapIsAcrossIt) {
+  std::vector<PairReport> pairs = road_then_stop(7, 4.0);
+  pairs[5].pose.path = PosePath::degenerate;
+  pairs[6].pose.path = PosePath::no_overlap;
+  pairs[6].dt = 8.0;
+  pairs[6].gap = true;
+  solve_sequence_scales(pairs, ScaleOptions{});
+  EXPECT_EQ(pairs[5].pose.scale_origin, ScaleOrigin::sequence_speed);
+  EXPECT_NEAR(pairs[5].pose.pose.t.norm(), 4.0, 1e-6);
+  EXPECT_EQ(pairs[6].pose.scale_origin, ScaleOrigin::constant);
+  EXPECT_DOUBLE_EQ(pairs[6].pose.pose.t.norm(), 10.0);
+}
+
 // A window of two pairs 0 -> 1 -> 2 that see no road, as `edit` leaves them, after which the
 // automatic scale stage has processed the newer one.
 template <typename Edit>
