@@ -83,14 +83,18 @@ std::vector<ChainPair> chain_of(const std::vector<const PairReport*>& pairs,
   return chain;
 }
 
-// The solved lengths into the pairs' poses, each marked as the scale stage's.
+// The solved lengths into the pairs' poses, each marked as the scale stage's; those that only
+// an assumed speed reached (`assumed`, where given) as recent_speed.
 void apply_chain(const std::vector<std::optional<double>>& lengths,
-                 const std::vector<PairReport*>& pairs, const std::string& stage) {
+                 const std::vector<PairReport*>& pairs, const std::string& stage,
+                 const std::vector<bool>& assumed = {}) {
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     PairReport& r = *pairs[k];
     if (!lengths[k] || r.pose.path == PosePath::stationary) continue;
     set_length(r, *lengths[k]);
-    r.pose.scale_origin = confident_ground(r) ? ScaleOrigin::ground : ScaleOrigin::carried;
+    r.pose.scale_origin = k < assumed.size() && assumed[k] ? ScaleOrigin::recent_speed
+                          : confident_ground(r)            ? ScaleOrigin::ground
+                                                           : ScaleOrigin::carried;
     if (std::find(r.amended_by.begin(), r.amended_by.end(), stage) == r.amended_by.end())
       r.amended_by.push_back(stage);
   }
@@ -159,17 +163,25 @@ void ScaleStage::process(FrameWindow& window, const Camera& camera) const {
   // The oldest pair's length so far stands for the pairs that left the window.
   // (Not a length of zero: a later stage, the refiner, may have left one.)
   const PairReport& oldest = pairs.front().report;
+  const bool oldest_assumed = oldest.pose.scale_origin == ScaleOrigin::recent_speed;
   if (oldest.pose.path != PosePath::stationary && oldest.pose.pose.t.norm() > 0 &&
-      (is_measured_metric(oldest.pose.scale_origin) ||
-       oldest.pose.scale_origin == ScaleOrigin::recent_speed)) {
-    chain.front().absolute = ChainMeasurement{oldest.pose.pose.t.norm(),
-                                              oldest.pose.scale_origin == ScaleOrigin::recent_speed
-                                                  ? options_.assumed_sigma
-                                                  : options_.prior_sigma};
+      (is_measured_metric(oldest.pose.scale_origin) || oldest_assumed)) {
+    chain.front().absolute = ChainMeasurement{
+        oldest.pose.pose.t.norm(), oldest_assumed ? options_.assumed_sigma : options_.prior_sigma};
+  }
+  const std::vector<std::optional<double>> lengths = solve_scale_chain(chain, options_.chain);
+  // The pairs that only an assumed speed reaches stay assumed (recent_speed): marked carried,
+  // such a length was held as a measured one by the windows after it (prior_sigma) and
+  // reported as one.
+  std::vector<bool> assumed(pairs.size(), false);
+  if (chain.front().absolute && oldest_assumed) {
+    chain.front().absolute.reset();
+    const std::vector<std::optional<double>> measured = solve_scale_chain(chain, options_.chain);
+    for (std::size_t k = 0; k < pairs.size(); ++k) assumed[k] = lengths[k] && !measured[k];
   }
   std::vector<PairReport*> targets;
   for (WindowPair& p : pairs) targets.push_back(&p.report);
-  apply_chain(solve_scale_chain(chain, options_.chain), targets, name());
+  apply_chain(lengths, targets, name(), assumed);
   if (report.pose.scale_origin != ScaleOrigin::constant &&
       report.pose.scale_origin != ScaleOrigin::speed)
     return;

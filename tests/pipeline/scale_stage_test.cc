@@ -261,5 +261,21 @@ TEST(ScaleStage, TheRecentSpeedIsNotCarriedOverALongGap) {
   }
 }
 
+// A length that only an assumed speed gave stays assumed: the window's oldest pair took the
+// recent speed (4 m/s), and the pair after it is tied to it by nothing but a constant speed, so
+// both are recent_speed, not carried (which the windows after would hold as measured).
+TEST(ScaleStage, ALengthOnlyAnAssumedSpeedGaveStaysAssumed) {
+  const FrameWindow window = processed_window([](std::size_t k, PairReport& pair) {
+    if (k == 0) {
+      pair.pose.scale_origin = ScaleOrigin::recent_speed;
+      pair.pose.pose.t = Eigen::Vector3d(0, 0, -4);
+    }
+  });
+  for (const WindowPair& pair : window.pairs()) {
+    EXPECT_EQ(pair.report.pose.scale_origin, ScaleOrigin::recent_speed);
+    EXPECT_NEAR(pair.report.pose.pose.t.norm(), 4.0, 1e-6);
+  }
+}
+
 }  // namespace
 }  // namespace matchloc
