@@ -210,6 +210,19 @@ void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& o
   }
   std::vector<ChainPair> chain = chain_of(reports, options);
   std::vector<std::optional<double>> lengths = solve_scale_chain(chain, options.chain);
+  // Where a confident plane reaches a run, the run's weak planes count too, against ratios that
+  // may be only assumed: on demo seed 5 a run of 21 pairs that reached one through constant-speed
+  // links came out 2.0-2.2 times its lengths, while its five weak planes were within 7 % of
+  // theirs. (The runs that no confident plane reaches take them below, with the median speed.)
+  bool weak_held = false;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const PairReport& r = pairs[k];
+    if (!lengths[k] || chain[k].absolute || !weak_ground(r) || !(r.ground->scale > 0)) continue;
+    chain[k].absolute = ChainMeasurement{
+        r.ground->scale, std::max(r.ground->standard_error, options.weak_ground_sigma)};
+    weak_held = true;
+  }
+  if (weak_held) lengths = solve_scale_chain(chain, options.chain);
   apply_chain(lengths, targets, "scale");
   // The runs of measured pairs that no confident ground plane reaches (between two stops, say)
   // take the median of the metric speeds solved elsewhere in the sequence as a weak length each,

@@ -70,10 +70,11 @@ class ScaleStage final : public PairStage {
 };
 
 // The lengths of all of a sequence's pairs solved from the evidence the scale stage left on them
-// (ScaleOptions::whole_sequence). Runs that no confident ground plane reaches take the
-// sequence's median metric speed (no faster than their turns allow) and their own weak planes
-// (weak_ground_sigma), shaped by their ratios; so do the poses the heuristics assumed between
-// frames no gap apart. Pairs nothing reaches keep their lengths.
+// (ScaleOptions::whole_sequence), with the weak planes (weak_ground_sigma) of the runs that a
+// confident plane reaches. Runs that no confident plane reaches take the sequence's median
+// metric speed (no faster than their turns allow) and their own weak planes, shaped by their
+// ratios; so do the poses the heuristics assumed between frames no gap apart. Pairs nothing
+// reaches keep their lengths.
 void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& options);
 
 }  // namespace matchloc

@@ -170,6 +170,24 @@ TEST(SequenceScales, TheMedianSpeedCountsOnceForARunNotOncePerPair) {
   }
 }
 
+// Pairs 0-2 see the road at 4 m a pair; pairs 3-8 no confident plane, tied to each other by
+// confident ratios of 1 and to pair 2 only by a constant speed assumed. Three weak planes in
+// them at 2 m pull the run towards 2 m (about 2.5: sigma 0.35 each against the link's 0.3),
+// where it took 4 m from the link alone; the road's pairs stay at 4.
+TEST(SequenceScales, WeakPlanesCountWhereOnlyAssumedLinksReachAConfidentOne) {
+  std::vector<PairReport> pairs;
+  for (std::size_t k = 0; k < 9; ++k) pairs.push_back(measured_pair(k));
+  for (std::size_t k = 0; k < 3; ++k) see_ground(pairs[k], 4.0);
+  for (std::size_t k = 4; k < 9; ++k) carry(pairs[k], 1.0, 30, true);
+  for (std::size_t k : {4, 5, 6}) see_ground(pairs[k], 2.0, /*confident=*/false);
+  solve_sequence_scales(pairs, ScaleOptions{});
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_NEAR(pairs[k].pose.pose.t.norm(), 4.0, 0.2);
+  for (std::size_t k = 3; k < 9; ++k) {
+    EXPECT_GT(pairs[k].pose.pose.t.norm(), 2.0) << "pair " << k;
+    EXPECT_LT(pairs[k].pose.pose.t.norm(), 3.0) << "pair " << k;
+  }
+}
+
 // A pair turning at `rate` radians a second about the vertical.
 void turn(PairReport& pair, double rate) {
   pair.pose.pose.R = rotation_about(Eigen::Vector3d::UnitY(), rate * pair.dt);
