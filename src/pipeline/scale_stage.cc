@@ -29,6 +29,12 @@ bool long_gap(const PairReport& r, const ScaleOptions& o) {
 bool confident_ground(const PairReport& r) { return r.ground && r.ground->confident; }
 bool weak_ground(const PairReport& r) { return r.ground && r.ground->weak; }
 
+// A weak road plane's length as a measurement (weak_ground_sigma at least); none without one.
+std::optional<ChainMeasurement> weak_plane(const PairReport& r, const ScaleOptions& o) {
+  if (!weak_ground(r) || !(r.ground->scale > 0)) return std::nullopt;
+  return ChainMeasurement{r.ground->scale, std::max(r.ground->standard_error, o.weak_ground_sigma)};
+}
+
 // An assumed speed no faster than a vehicle turning at the pair's rate drives
 // (ScaleOptions::max_lateral_acceleration: v = a / omega). Not over a gap: there the turn may
 // have been a corner and the rest straight road.
@@ -216,20 +222,18 @@ void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& o
   // theirs. (The runs that no confident plane reaches take them below, with the median speed.)
   bool weak_held = false;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    const PairReport& r = pairs[k];
-    if (!lengths[k] || chain[k].absolute || !weak_ground(r) || !(r.ground->scale > 0)) continue;
-    chain[k].absolute = ChainMeasurement{
-        r.ground->scale, std::max(r.ground->standard_error, options.weak_ground_sigma)};
-    weak_held = true;
+    if (!lengths[k] || chain[k].absolute) continue;
+    chain[k].absolute = weak_plane(pairs[k], options);
+    weak_held = weak_held || chain[k].absolute;
   }
   if (weak_held) lengths = solve_scale_chain(chain, options.chain);
   apply_chain(lengths, targets, "scale");
   // The runs of measured pairs that no confident ground plane reaches (between two stops, say)
   // take the median of the metric speeds solved elsewhere in the sequence as a weak length each,
   // and their own weak road planes (a few points each) where they see one, which their ratios
-  // then shape, instead of the constant. Only here: in the chain itself a weak plane would stand
-  // alone for a whole run, which one wrong ratio then carries (a synthetic run came out 2.5
-  // times too long).
+  // then shape, instead of the constant. Not in the window's chain: there a weak plane would
+  // stand alone for a whole run, which one wrong ratio then carries (a synthetic run came out
+  // 2.5 times too long).
   std::vector<double> speeds;
   for (std::size_t k = 0; k < pairs.size(); ++k)
     if (lengths[k] && pairs[k].pose.path == PosePath::essential && pairs[k].dt > 0)
@@ -276,11 +280,8 @@ void solve_sequence_scales(std::vector<PairReport>& pairs, const ScaleOptions& o
       std::optional<ChainMeasurement>& absolute = rest[k].absolute;
       if (median_speed > 0 && r.dt > 0 && std::isfinite(r.dt))
         absolute = ChainMeasurement{turning_speed(median_speed, r, options) * r.dt, speed_sigma};
-      if (weak_ground(r) && r.ground->scale > 0) {
-        const ChainMeasurement plane{r.ground->scale,
-                                     std::max(r.ground->standard_error, options.weak_ground_sigma)};
-        absolute = absolute ? combined(*absolute, plane) : plane;
-      }
+      if (const std::optional<ChainMeasurement> plane = weak_plane(r, options))
+        absolute = absolute ? combined(*absolute, *plane) : *plane;
     }
   }
   const std::vector<std::optional<double>> assumed = solve_scale_chain(rest, options.chain);
